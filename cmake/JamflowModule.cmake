@@ -1,0 +1,14 @@
+# jamflow_add_module(NAME <name> SOURCES <files...> [DEPS <targets...>])
+# One static library per module, target jamflow_<name>, alias jamflow::<name>.
+# Public headers live in include/jamflow/<name>/; DEPS are linked PUBLIC so that the
+# dependency direction of docs/architecture.md is visible in one place per module.
+function(jamflow_add_module)
+  cmake_parse_arguments(MOD "" "NAME" "SOURCES;DEPS" ${ARGN})
+  set(target jamflow_${MOD_NAME})
+  add_library(${target} STATIC ${MOD_SOURCES})
+  add_library(jamflow::${MOD_NAME} ALIAS ${target})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(${target} PUBLIC ${MOD_DEPS})
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

@@ -1,0 +1,1 @@
+jamflow_add_module(NAME geometry SOURCES lees_edwards.cpp)

@@ -1,0 +1,1 @@
+jamflow_add_module(NAME particles SOURCES configuration.cpp DEPS jamflow::geometry)
