@@ -1,0 +1,3 @@
+jamflow_add_module(NAME interactions
+                   SOURCES lubrication.cpp contact.cpp conservative.cpp
+                   DEPS jamflow::geometry)
