@@ -1,0 +1,151 @@
+#pragma once
+// Distributed resistance system R_FU (6N x 6N, 6x6 blocks) and its KSP solver.
+//
+// Layout (lfdem-method.md section 2.4): the unknowns are ordered (U_1, Omega_1, U_2, Omega_2, ...),
+// one 6-row block per particle; block row b is owned by the rank that owns particle b, and the
+// ranks own contiguous ranges of block rows in rank order. The system is symmetric positive
+// definite. Unlike LF_DEM (CHOLMOD, section 2.5) it is solved iteratively with CG; the choice of the
+// default preconditioner is explained in docs/solver.md.
+//
+// This module knows nothing about lubrication: callers hand it 6x6 blocks addressed by global
+// block indices. All member functions are collective over the communicator unless noted.
+#include <array>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <petscksp.h>
+
+namespace jamflow::hydro {
+
+// One 6x6 block, row-major. Rows: force (3), torque (3); columns: U (3), Omega (3).
+using Block6 = std::array<double, 36>;
+constexpr PetscInt kBlockSize = 6;
+
+// Thrown when a solve does not converge (message: one line with the diagnosis).
+class SolverError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Thrown when a PETSc call fails (message names the call and PETSc's error text).
+class PetscCallError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct SolveStats {
+  PetscInt iterations = 0;
+  double residual_norm = 0.0;  // KSP's final residual norm (true residual with the default norm type)
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  double seconds = 0.0;  // wall time of the KSP call (includes a PC setup after a new assembly)
+};
+
+// How solve_many() treats several right-hand sides.
+enum class MultiRhsMethod {
+  kSequentialSolves,  // one warm-started KSPSolve per right-hand side (measured faster, default)
+  kKspMatSolve,       // one KSPMatSolve on a MATDENSE block of right-hand sides
+};
+
+// Sorted (row, column, value) triplets of a gathered matrix; only filled on the root rank.
+struct MatrixTriplets {
+  PetscInt size = 0;  // global number of rows (= columns)
+  std::vector<PetscInt> rows, cols;
+  std::vector<double> values;
+};
+
+class ResistanceSystem {
+ public:
+  // Reads the PETSc options database with `options_prefix` (e.g. "jamflow_" -> -jamflow_ksp_type),
+  // so -ksp_type, -pc_type, -ksp_rtol, -ksp_monitor, -mat_type ... pass straight through.
+  explicit ResistanceSystem(MPI_Comm comm, const std::string& options_prefix = "");
+  ~ResistanceSystem();
+  ResistanceSystem(const ResistanceSystem&) = delete;
+  ResistanceSystem& operator=(const ResistanceSystem&) = delete;
+  ResistanceSystem(ResistanceSystem&&) = delete;
+  ResistanceSystem& operator=(ResistanceSystem&&) = delete;
+
+  // Declares the block sparsity pattern of this rank's block rows [first, first + n_local).
+  // columns_per_local_row[r] lists the global block columns of block row first + r and must include
+  // the diagonal. `first_global_block` must equal the sum of n_local over lower ranks.
+  // If the pattern equals the current one the matrix object is kept (values are zeroed later by
+  // begin_assembly); otherwise the matrix and the solver are rebuilt with exact preallocation.
+  // Returns true when the matrix was rebuilt.
+  bool set_structure(PetscInt n_local_blocks, PetscInt first_global_block,
+                     const std::vector<std::vector<PetscInt>>& columns_per_local_row);
+
+  void begin_assembly();  // zeroes the values, keeps the nonzero structure
+  // Adds (ADD_VALUES) a 6x6 block; the row must be owned by this rank, the block must be part of
+  // the declared structure. Not collective.
+  void add_block(PetscInt global_row_block, PetscInt global_col_block, const Block6& block);
+  void end_assembly();
+
+  // Solves R x = rhs (local parts, 6*n_local doubles each) with warm start from the previous
+  // solution of the same slot (independent right-hand-side families). Throws SolverError when the
+  // KSP did not converge.
+  SolveStats solve(const double* rhs_local, double* x_local, int slot);
+  // Several right-hand sides with the same matrix; rhs[k], x[k], slots[k] as in solve().
+  std::vector<SolveStats> solve_many(const std::vector<const double*>& rhs_local,
+                                     const std::vector<double*>& x_local,
+                                     const std::vector<int>& slots,
+                                     MultiRhsMethod method = MultiRhsMethod::kSequentialSolves);
+  void clear_warm_starts();  // call when the particle numbering changed but the sizes did not
+
+  void multiply(const double* x_local, double* y_local) const;  // y = R x
+
+  // Lanczos (CG without preconditioner) estimates of the extreme eigenvalues of R: {min, max}.
+  // Ritz values lie inside [lambda_min, lambda_max]; if CG meets a direction of non-positive
+  // curvature the minimum is reported as <= 0.
+  std::pair<double, double> eigenvalue_estimates() const;
+  double estimate_min_eigenvalue() const { return eigenvalue_estimates().first; }
+  bool is_symmetric(double tol) const;  // MatIsSymmetric (on an AIJ copy for BAIJ/SBAIJ)
+
+  MatrixTriplets gather_triplets(int root = 0) const;  // stored entries, sorted by (row, col)
+  std::vector<double> gather_dense(int root = 0) const;  // row-major size x size on root, else empty
+
+  // Setters; values given through the options database take precedence.
+  void set_rtol(double rtol);
+  void set_max_iterations(PetscInt max_it);
+
+  PetscInt local_size() const { return kBlockSize * n_local_blocks_; }
+  PetscInt global_size() const { return kBlockSize * n_global_blocks_; }
+  PetscInt first_block() const { return first_block_; }
+  Mat matrix() const { return matrix_; }  // the PETSc handle (for inspection; do not destroy)
+  KSP ksp() const { return ksp_; }
+  std::string matrix_type() const;
+  std::string pc_type() const;
+  std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
+  int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
+
+ private:
+  void build_matrix();
+  void insert_structural_zeros();
+  void configure_ksp();
+  void apply_default_sub_pc();
+  void require_matrix(const char* caller) const;
+  Vec slot_vector(int slot, bool* has_guess);
+  SolveStats finish_solve(Vec rhs, Vec x, double seconds) const;
+  [[noreturn]] void throw_not_converged(Vec rhs, Vec x, KSPConvergedReason reason, PetscInt its) const;
+
+  MPI_Comm comm_;
+  std::string prefix_;
+  Mat matrix_ = nullptr;
+  KSP ksp_ = nullptr;
+  Vec rhs_ = nullptr;  // work vector for the right-hand side
+  std::map<int, Vec> slot_solutions_;
+  PetscInt n_local_blocks_ = 0;
+  PetscInt n_global_blocks_ = 0;
+  PetscInt first_block_ = 0;
+  std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
+  bool is_sbaij_ = false;
+  bool assembling_ = false;
+  bool assembled_ = false;
+  bool sub_pc_configured_ = false;  // default ICC(0) sub-PC applied to the current KSP
+  double rtol_ = 1e-8;
+  PetscInt max_it_ = 10000;
+  int structure_builds_ = 0;
+};
+
+}  // namespace jamflow::hydro

@@ -1,0 +1,645 @@
+// Distributed R_FU assembly and CG solve (lfdem-method.md sections 2.4, 2.5; docs/solver.md).
+#include "jamflow/hydro/resistance_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <sstream>
+
+namespace jamflow::hydro {
+namespace {
+
+// Turns a PETSc error code into a C++ exception naming the failed call.
+void check_petsc(PetscErrorCode ierr, const char* call) {
+  if (ierr == 0) return;
+  const char* text = nullptr;
+  PetscErrorMessage(ierr, &text, nullptr);
+  throw PetscCallError(std::string("PETSc call failed: ") + call + ": " + (text ? text : "unknown error"));
+}
+#define JF_PETSC(call) check_petsc((call), #call)
+
+bool type_contains(const char* type, const char* part) {
+  return type != nullptr && std::strstr(type, part) != nullptr;
+}
+
+// AIJ-family types (aij, seqaij, mpiaij, aijcusparse, ...), but not baij/sbaij.
+bool is_aij_type(const char* type) {
+  return type_contains(type, "aij") && !type_contains(type, "baij");
+}
+
+std::vector<std::vector<PetscInt>> sorted_unique(const std::vector<std::vector<PetscInt>>& rows) {
+  std::vector<std::vector<PetscInt>> out(rows);
+  for (auto& r : out) {
+    std::sort(r.begin(), r.end());
+    r.erase(std::unique(r.begin(), r.end()), r.end());
+  }
+  return out;
+}
+
+// Copies the matrix into an AIJ matrix that the caller destroys (MatIsTranspose, MatGetRow on
+// all stored entries work on AIJ for every source type; toolchain.md section 4).
+Mat aij_copy(Mat source) {
+  Mat copy = nullptr;
+  JF_PETSC(MatConvert(source, MATAIJ, MAT_INITIAL_MATRIX, &copy));
+  return copy;
+}
+
+// Deterministic start vector, independent of the rank count: component i of the global vector.
+double probe_component(PetscInt global_index) {
+  return 1.0 + 0.5 * std::sin(0.7 * static_cast<double>(global_index) + 0.3);
+}
+
+}  // namespace
+
+ResistanceSystem::ResistanceSystem(MPI_Comm comm, const std::string& options_prefix)
+    : comm_(comm), prefix_(options_prefix) {
+  JF_PETSC(KSPCreate(comm_, &ksp_));
+  configure_ksp();
+}
+
+ResistanceSystem::~ResistanceSystem() {
+  // Destructors must not throw: ignore PETSc error codes here.
+  for (auto& entry : slot_solutions_) VecDestroy(&entry.second);
+  VecDestroy(&rhs_);
+  KSPDestroy(&ksp_);
+  MatDestroy(&matrix_);
+}
+
+void ResistanceSystem::configure_ksp() {
+  // Defaults (docs/solver.md): CG, block Jacobi with ICC(0) sub-blocks (set at first setup),
+  // stopping on the unpreconditioned residual so that every PC stops at the same true residual
+  // (toolchain.md section 4). KSPSetFromOptions last: the options database wins.
+  if (!prefix_.empty()) JF_PETSC(KSPSetOptionsPrefix(ksp_, prefix_.c_str()));
+  JF_PETSC(KSPSetType(ksp_, KSPCG));
+  JF_PETSC(KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED));
+  JF_PETSC(KSPSetTolerances(ksp_, rtol_, PETSC_DEFAULT, PETSC_DEFAULT, max_it_));
+  PC pc = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  JF_PETSC(PCSetType(pc, PCBJACOBI));
+  JF_PETSC(KSPSetFromOptions(ksp_));
+  // preonly (e.g. with a direct PC) supports no residual norm; keep the user's choice if given.
+  KSPType type = nullptr;
+  JF_PETSC(KSPGetType(ksp_, &type));
+  PetscBool norm_given = PETSC_FALSE;
+  JF_PETSC(PetscOptionsHasName(nullptr, prefix_.empty() ? nullptr : prefix_.c_str(), "-ksp_norm_type",
+                               &norm_given));
+  if (std::strcmp(type, KSPPREONLY) == 0 && !norm_given) JF_PETSC(KSPSetNormType(ksp_, KSP_NORM_NONE));
+  if (matrix_ != nullptr) JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  sub_pc_configured_ = false;
+}
+
+void ResistanceSystem::apply_default_sub_pc() {
+  // bjacobi's own default sub-PC is ILU; we want ICC(0) on the symmetric diagonal blocks
+  // (toolchain.md section 5: 15 iterations, insensitive to x1000 pairs), unless the user chose one.
+  if (sub_pc_configured_) return;
+  JF_PETSC(KSPSetUp(ksp_));
+  PC pc = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  PCType type = nullptr;
+  JF_PETSC(PCGetType(pc, &type));
+  PetscBool sub_given = PETSC_FALSE;
+  JF_PETSC(PetscOptionsHasName(nullptr, prefix_.empty() ? nullptr : prefix_.c_str(), "-sub_pc_type",
+                               &sub_given));
+  if (type != nullptr && std::strcmp(type, PCBJACOBI) == 0 && !sub_given) {
+    PetscInt n_sub = 0;
+    KSP* sub = nullptr;
+    JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
+    for (PetscInt k = 0; k < n_sub; ++k) {
+      PC sub_pc = nullptr;
+      JF_PETSC(KSPGetPC(sub[k], &sub_pc));
+      JF_PETSC(PCSetType(sub_pc, PCICC));
+    }
+  }
+  sub_pc_configured_ = true;
+}
+
+void ResistanceSystem::set_rtol(double rtol) {
+  if (!(rtol > 0.0 && rtol < 1.0)) {
+    throw std::invalid_argument("ResistanceSystem::set_rtol: rtol must be in (0, 1), got " +
+                                std::to_string(rtol));
+  }
+  rtol_ = rtol;
+  configure_ksp();
+}
+
+void ResistanceSystem::set_max_iterations(PetscInt max_it) {
+  if (max_it < 1) {
+    throw std::invalid_argument("ResistanceSystem::set_max_iterations: max_it must be >= 1, got " +
+                                std::to_string(max_it));
+  }
+  max_it_ = max_it;
+  configure_ksp();
+}
+
+bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_global_block,
+                                     const std::vector<std::vector<PetscInt>>& columns_per_local_row) {
+  if (n_local_blocks < 0 || static_cast<std::size_t>(n_local_blocks) != columns_per_local_row.size()) {
+    throw std::invalid_argument("ResistanceSystem::set_structure: n_local_blocks (" +
+                                std::to_string(n_local_blocks) +
+                                ") must be >= 0 and equal the number of column lists (" +
+                                std::to_string(columns_per_local_row.size()) + ")");
+  }
+  PetscInt expected_first = 0;
+  PetscInt n_global = 0;
+  MPI_Exscan(&n_local_blocks, &expected_first, 1, MPIU_INT, MPI_SUM, comm_);
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (rank == 0) expected_first = 0;  // MPI_Exscan leaves rank 0's result undefined
+  MPI_Allreduce(&n_local_blocks, &n_global, 1, MPIU_INT, MPI_SUM, comm_);
+  int bad_first = first_global_block != expected_first ? 1 : 0;
+  int any_bad_first = 0;
+  MPI_Allreduce(&bad_first, &any_bad_first, 1, MPI_INT, MPI_MAX, comm_);
+  if (any_bad_first) {
+    throw std::invalid_argument("ResistanceSystem::set_structure: first_global_block must equal the number "
+                                "of blocks on lower ranks (rank " + std::to_string(rank) + ": got " +
+                                std::to_string(first_global_block) + ", expected " +
+                                std::to_string(expected_first) + ")");
+  }
+  auto columns = sorted_unique(columns_per_local_row);
+  int bad_row = -1;
+  for (PetscInt r = 0; r < n_local_blocks && bad_row < 0; ++r) {
+    const auto& c = columns[r];
+    const PetscInt row = first_global_block + r;
+    if (!std::binary_search(c.begin(), c.end(), row) || c.front() < 0 || c.back() >= n_global) bad_row = r;
+  }
+  int any_bad_row = 0, my_bad = bad_row >= 0 ? 1 : 0;
+  MPI_Allreduce(&my_bad, &any_bad_row, 1, MPI_INT, MPI_MAX, comm_);
+  if (any_bad_row) {
+    throw std::invalid_argument("ResistanceSystem::set_structure: every block row must contain its diagonal "
+                                "and only columns in [0, " + std::to_string(n_global) + ")" +
+                                (bad_row >= 0 ? " (rank " + std::to_string(rank) + ", local row " +
+                                                    std::to_string(bad_row) + ")" : std::string()));
+  }
+  int same = (matrix_ != nullptr && n_local_blocks == n_local_blocks_ &&
+              first_global_block == first_block_ && columns == structure_) ? 1 : 0;
+  int all_same = 0;
+  MPI_Allreduce(&same, &all_same, 1, MPI_INT, MPI_MIN, comm_);
+  if (all_same) return false;
+
+  const bool sizes_changed = n_local_blocks != n_local_blocks_ || n_global != n_global_blocks_;
+  n_local_blocks_ = n_local_blocks;
+  n_global_blocks_ = n_global;
+  first_block_ = first_global_block;
+  structure_ = std::move(columns);
+  if (sizes_changed) clear_warm_starts();
+  VecDestroy(&rhs_);
+  // A fresh KSP: PCs cannot change the local size of their operator after use.
+  JF_PETSC(KSPDestroy(&ksp_));
+  JF_PETSC(MatDestroy(&matrix_));
+  build_matrix();
+  JF_PETSC(KSPCreate(comm_, &ksp_));
+  configure_ksp();
+  JF_PETSC(MatCreateVecs(matrix_, nullptr, &rhs_));
+  assembled_ = false;
+  ++structure_builds_;
+  return true;
+}
+
+void ResistanceSystem::build_matrix() {
+  const PetscInt local_rows = kBlockSize * n_local_blocks_;
+  JF_PETSC(MatCreate(comm_, &matrix_));
+  JF_PETSC(MatSetSizes(matrix_, local_rows, local_rows, PETSC_DETERMINE, PETSC_DETERMINE));
+  JF_PETSC(MatSetBlockSize(matrix_, kBlockSize));
+  // BAIJ by default: fastest assembly and SpMV, and bjacobi+ICC(0) works on it (toolchain.md
+  // sections 4-5); -<prefix>mat_type aij for gamg/ml/mumps/cholmod, sbaij for mumps cholesky.
+  JF_PETSC(MatSetType(matrix_, MATBAIJ));
+  if (!prefix_.empty()) JF_PETSC(MatSetOptionsPrefix(matrix_, prefix_.c_str()));
+  JF_PETSC(MatSetFromOptions(matrix_));
+  MatType type = nullptr;
+  JF_PETSC(MatGetType(matrix_, &type));
+  is_sbaij_ = type_contains(type, "sbaij");
+
+  // Exact preallocation in blocks; "diagonal" part = columns owned by this rank (square matrix,
+  // same ownership for rows and columns). SBAIJ stores the upper triangle only.
+  const PetscInt lo = first_block_, hi = first_block_ + n_local_blocks_;
+  std::vector<PetscInt> dnz(n_local_blocks_, 0), onz(n_local_blocks_, 0);
+  std::vector<PetscInt> dnzu(n_local_blocks_, 0), onzu(n_local_blocks_, 0);
+  for (PetscInt r = 0; r < n_local_blocks_; ++r) {
+    const PetscInt row = lo + r;
+    for (PetscInt c : structure_[r]) {
+      const bool diagonal_part = c >= lo && c < hi;
+      (diagonal_part ? dnz : onz)[r]++;
+      if (c >= row) (diagonal_part ? dnzu : onzu)[r]++;
+    }
+  }
+  JF_PETSC(MatXAIJSetPreallocation(matrix_, kBlockSize, dnz.data(), onz.data(), dnzu.data(), onzu.data()));
+  if (is_sbaij_) JF_PETSC(MatSetOption(matrix_, MAT_IGNORE_LOWER_TRIANGULAR, PETSC_TRUE));
+  // Each rank adds only its own rows: assembly needs no stash communication.
+  JF_PETSC(MatSetOption(matrix_, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
+  insert_structural_zeros();
+  // From now on the pattern is fixed: a block outside it is an error, not a reallocation.
+  JF_PETSC(MatSetOption(matrix_, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
+  // MAT_SPD errors on BAIJ (toolchain.md section 4): there, symmetric + eternal.
+  JF_PETSC(MatSetOption(matrix_, MAT_SYMMETRIC, PETSC_TRUE));
+  JF_PETSC(MatSetOption(matrix_, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
+  if (is_aij_type(type)) JF_PETSC(MatSetOption(matrix_, MAT_SPD, PETSC_TRUE));
+}
+
+void ResistanceSystem::insert_structural_zeros() {
+  // Zero blocks fix the full nonzero pattern once, so that later assemblies may leave some
+  // blocks out (a pair switched off) without changing the structure.
+  const Block6 zero{};
+  for (PetscInt r = 0; r < n_local_blocks_; ++r) {
+    const PetscInt row = first_block_ + r;
+    for (PetscInt c : structure_[r]) {
+      if (is_sbaij_ && c < row) continue;
+      JF_PETSC(MatSetValuesBlocked(matrix_, 1, &row, 1, &c, zero.data(), INSERT_VALUES));
+    }
+  }
+  JF_PETSC(MatAssemblyBegin(matrix_, MAT_FINAL_ASSEMBLY));
+  JF_PETSC(MatAssemblyEnd(matrix_, MAT_FINAL_ASSEMBLY));
+}
+
+void ResistanceSystem::require_matrix(const char* caller) const {
+  if (matrix_ == nullptr) {
+    throw std::logic_error(std::string("ResistanceSystem::") + caller + ": call set_structure first");
+  }
+}
+
+void ResistanceSystem::begin_assembly() {
+  require_matrix("begin_assembly");
+  JF_PETSC(MatZeroEntries(matrix_));
+  assembling_ = true;
+}
+
+void ResistanceSystem::add_block(PetscInt global_row_block, PetscInt global_col_block, const Block6& block) {
+  if (!assembling_) throw std::logic_error("ResistanceSystem::add_block: call begin_assembly first");
+  const PetscInt r = global_row_block - first_block_;
+  if (r < 0 || r >= n_local_blocks_) {
+    throw std::out_of_range("ResistanceSystem::add_block: row block " + std::to_string(global_row_block) +
+                            " is not owned by this rank (owned: [" + std::to_string(first_block_) + ", " +
+                            std::to_string(first_block_ + n_local_blocks_) + "))");
+  }
+  // Checked here because PETSc silently drops unknown off-process columns of an assembled MPIBAIJ.
+  const auto& cols = structure_[r];
+  if (!std::binary_search(cols.begin(), cols.end(), global_col_block)) {
+    throw std::out_of_range("ResistanceSystem::add_block: block (" + std::to_string(global_row_block) + ", " +
+                            std::to_string(global_col_block) + ") is not in the declared structure");
+  }
+  if (is_sbaij_ && global_col_block < global_row_block) return;  // lower triangle not stored
+  JF_PETSC(MatSetValuesBlocked(matrix_, 1, &global_row_block, 1, &global_col_block, block.data(), ADD_VALUES));
+}
+
+void ResistanceSystem::end_assembly() {
+  if (!assembling_) throw std::logic_error("ResistanceSystem::end_assembly: call begin_assembly first");
+  JF_PETSC(MatAssemblyBegin(matrix_, MAT_FINAL_ASSEMBLY));
+  JF_PETSC(MatAssemblyEnd(matrix_, MAT_FINAL_ASSEMBLY));
+  assembling_ = false;
+  assembled_ = true;
+}
+
+void ResistanceSystem::clear_warm_starts() {
+  for (auto& entry : slot_solutions_) VecDestroy(&entry.second);
+  slot_solutions_.clear();
+}
+
+Vec ResistanceSystem::slot_vector(int slot, bool* has_guess) {
+  auto it = slot_solutions_.find(slot);
+  if (it != slot_solutions_.end()) {
+    *has_guess = true;
+    return it->second;
+  }
+  Vec v = nullptr;
+  JF_PETSC(MatCreateVecs(matrix_, &v, nullptr));
+  JF_PETSC(VecZeroEntries(v));
+  slot_solutions_[slot] = v;
+  *has_guess = false;
+  return v;
+}
+
+namespace {
+void copy_into_vec(const double* src, Vec v) {
+  PetscInt n = 0;
+  PetscScalar* a = nullptr;
+  JF_PETSC(VecGetLocalSize(v, &n));
+  JF_PETSC(VecGetArrayWrite(v, &a));
+  std::copy(src, src + n, a);
+  JF_PETSC(VecRestoreArrayWrite(v, &a));
+}
+void copy_from_vec(Vec v, double* dst) {
+  PetscInt n = 0;
+  const PetscScalar* a = nullptr;
+  JF_PETSC(VecGetLocalSize(v, &n));
+  JF_PETSC(VecGetArrayRead(v, &a));
+  std::copy(a, a + n, dst);
+  JF_PETSC(VecRestoreArrayRead(v, &a));
+}
+}  // namespace
+
+SolveStats ResistanceSystem::solve(const double* rhs_local, double* x_local, int slot) {
+  require_matrix("solve");
+  if (!assembled_ || assembling_) throw std::logic_error("ResistanceSystem::solve: matrix not assembled");
+  copy_into_vec(rhs_local, rhs_);
+  PetscReal rhs_norm = 0.0;
+  JF_PETSC(VecNorm(rhs_, NORM_2, &rhs_norm));
+  bool has_guess = false;
+  Vec x = slot_vector(slot, &has_guess);
+  if (rhs_norm == 0.0) {  // R is SPD: the answer is exactly zero; CG's relative test would not stop
+    JF_PETSC(VecZeroEntries(x));
+    std::fill(x_local, x_local + local_size(), 0.0);
+    SolveStats stats;
+    stats.reason = KSP_CONVERGED_ATOL;
+    return stats;
+  }
+  apply_default_sub_pc();
+  JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
+  const double t0 = MPI_Wtime();
+  JF_PETSC(KSPSolve(ksp_, rhs_, x));
+  const double seconds = MPI_Wtime() - t0;
+  SolveStats stats = finish_solve(rhs_, x, seconds);
+  copy_from_vec(x, x_local);
+  return stats;
+}
+
+SolveStats ResistanceSystem::finish_solve(Vec rhs, Vec x, double seconds) const {
+  SolveStats stats;
+  JF_PETSC(KSPGetConvergedReason(ksp_, &stats.reason));
+  JF_PETSC(KSPGetIterationNumber(ksp_, &stats.iterations));
+  JF_PETSC(KSPGetResidualNorm(ksp_, &stats.residual_norm));
+  stats.seconds = seconds;
+  if (stats.reason <= 0) throw_not_converged(rhs, x, stats.reason, stats.iterations);
+  return stats;
+}
+
+void ResistanceSystem::throw_not_converged(Vec rhs, Vec x, KSPConvergedReason reason, PetscInt its) const {
+  Vec r = nullptr;
+  PetscReal true_residual = 0.0, rhs_norm = 0.0;
+  JF_PETSC(VecDuplicate(rhs, &r));
+  JF_PETSC(MatMult(matrix_, x, r));
+  JF_PETSC(VecAYPX(r, -1.0, rhs));  // r = b - A x
+  JF_PETSC(VecNorm(r, NORM_2, &true_residual));
+  JF_PETSC(VecNorm(rhs, NORM_2, &rhs_norm));
+  JF_PETSC(VecDestroy(&r));
+  KSPType ksp_type = nullptr;
+  JF_PETSC(KSPGetType(ksp_, &ksp_type));
+  std::ostringstream msg;
+  msg << "resistance solve did not converge: reason KSP_" << KSPConvergedReasons[reason] << " (" << reason
+      << ") after " << its << " iterations; true residual " << true_residual << ", rhs norm " << rhs_norm
+      << " (relative " << (rhs_norm > 0 ? true_residual / rhs_norm : 0.0) << "); matrix " << global_size()
+      << "x" << global_size() << " " << matrix_type() << "; ksp " << ksp_type << ", pc " << pc_description();
+  throw SolverError(msg.str());
+}
+
+std::vector<SolveStats> ResistanceSystem::solve_many(const std::vector<const double*>& rhs_local,
+                                                     const std::vector<double*>& x_local,
+                                                     const std::vector<int>& slots, MultiRhsMethod method) {
+  if (rhs_local.size() != x_local.size() || rhs_local.size() != slots.size()) {
+    throw std::invalid_argument("ResistanceSystem::solve_many: rhs, x and slots must have the same length");
+  }
+  std::vector<SolveStats> stats;
+  if (method == MultiRhsMethod::kSequentialSolves || rhs_local.empty()) {
+    for (std::size_t k = 0; k < rhs_local.size(); ++k) stats.push_back(solve(rhs_local[k], x_local[k], slots[k]));
+    return stats;
+  }
+  require_matrix("solve_many");
+  if (!assembled_ || assembling_) throw std::logic_error("ResistanceSystem::solve_many: matrix not assembled");
+  const PetscInt n_rhs = static_cast<PetscInt>(rhs_local.size());
+  const PetscInt m = local_size();
+  Mat B = nullptr, X = nullptr;
+  JF_PETSC(MatCreateDense(comm_, m, PETSC_DECIDE, global_size(), n_rhs, nullptr, &B));
+  JF_PETSC(MatCreateDense(comm_, m, PETSC_DECIDE, global_size(), n_rhs, nullptr, &X));
+  bool any_guess = false;
+  for (PetscInt k = 0; k < n_rhs; ++k) {
+    Vec col = nullptr;
+    JF_PETSC(MatDenseGetColumnVecWrite(B, k, &col));
+    copy_into_vec(rhs_local[k], col);
+    JF_PETSC(MatDenseRestoreColumnVecWrite(B, k, &col));
+    bool has_guess = false;
+    Vec guess = slot_vector(slots[k], &has_guess);
+    any_guess = any_guess || has_guess;
+    JF_PETSC(MatDenseGetColumnVecWrite(X, k, &col));
+    JF_PETSC(VecCopy(guess, col));
+    JF_PETSC(MatDenseRestoreColumnVecWrite(X, k, &col));
+  }
+  apply_default_sub_pc();
+  JF_PETSC(KSPSetInitialGuessNonzero(ksp_, any_guess ? PETSC_TRUE : PETSC_FALSE));
+  const double t0 = MPI_Wtime();
+  JF_PETSC(KSPMatSolve(ksp_, B, X));
+  const double seconds = MPI_Wtime() - t0;
+  // KSP reports on the last column only; check every column's true residual against rtol.
+  PetscReal rtol = 0, abstol = 0, dtol = 0;
+  PetscInt max_it = 0;
+  JF_PETSC(KSPGetTolerances(ksp_, &rtol, &abstol, &dtol, &max_it));
+  KSPConvergedReason last_reason;
+  PetscInt last_its = 0;
+  JF_PETSC(KSPGetConvergedReason(ksp_, &last_reason));
+  JF_PETSC(KSPGetIterationNumber(ksp_, &last_its));
+  for (PetscInt k = 0; k < n_rhs; ++k) {
+    Vec bcol = nullptr, xcol = nullptr, r = nullptr;
+    JF_PETSC(MatDenseGetColumnVecRead(B, k, &bcol));
+    JF_PETSC(MatDenseGetColumnVecRead(X, k, &xcol));
+    JF_PETSC(VecDuplicate(bcol, &r));
+    JF_PETSC(MatMult(matrix_, xcol, r));
+    JF_PETSC(VecAYPX(r, -1.0, bcol));
+    SolveStats s;
+    PetscReal bnorm = 0;
+    JF_PETSC(VecNorm(r, NORM_2, &s.residual_norm));
+    JF_PETSC(VecNorm(bcol, NORM_2, &bnorm));
+    s.reason = last_reason;
+    s.iterations = last_its;
+    s.seconds = seconds / static_cast<double>(n_rhs);
+    // 10x slack: CG's recursive residual and the true residual differ by rounding.
+    const bool converged = last_reason > 0 && s.residual_norm <= std::max(10.0 * rtol * bnorm, abstol);
+    if (!converged) {
+      KSPConvergedReason reason = last_reason > 0 ? KSP_DIVERGED_ITS : last_reason;
+      Vec bcopy = nullptr, xcopy = nullptr;
+      JF_PETSC(VecDuplicate(bcol, &bcopy));
+      JF_PETSC(VecCopy(bcol, bcopy));
+      JF_PETSC(VecDuplicate(xcol, &xcopy));
+      JF_PETSC(VecCopy(xcol, xcopy));
+      JF_PETSC(MatDenseRestoreColumnVecRead(B, k, &bcol));
+      JF_PETSC(MatDenseRestoreColumnVecRead(X, k, &xcol));
+      VecDestroy(&r);
+      MatDestroy(&B);
+      MatDestroy(&X);
+      clear_warm_starts();
+      try {
+        throw_not_converged(bcopy, xcopy, reason, last_its);
+      } catch (...) {
+        VecDestroy(&bcopy);
+        VecDestroy(&xcopy);
+        throw;
+      }
+    }
+    bool dummy = false;
+    JF_PETSC(VecCopy(xcol, slot_vector(slots[k], &dummy)));
+    copy_from_vec(xcol, x_local[k]);
+    JF_PETSC(VecDestroy(&r));
+    JF_PETSC(MatDenseRestoreColumnVecRead(B, k, &bcol));
+    JF_PETSC(MatDenseRestoreColumnVecRead(X, k, &xcol));
+    stats.push_back(s);
+  }
+  JF_PETSC(MatDestroy(&B));
+  JF_PETSC(MatDestroy(&X));
+  return stats;
+}
+
+void ResistanceSystem::multiply(const double* x_local, double* y_local) const {
+  require_matrix("multiply");
+  Vec x = nullptr, y = nullptr;
+  JF_PETSC(MatCreateVecs(matrix_, &x, &y));
+  copy_into_vec(x_local, x);
+  JF_PETSC(MatMult(matrix_, x, y));
+  copy_from_vec(y, y_local);
+  JF_PETSC(VecDestroy(&x));
+  JF_PETSC(VecDestroy(&y));
+}
+
+std::pair<double, double> ResistanceSystem::eigenvalue_estimates() const {
+  // Lanczos through unpreconditioned CG: the Ritz values of the CG tridiagonal matrix estimate
+  // the spectrum of R itself. A non-positive curvature p.Rp <= 0 proves lambda_min <= 0.
+  require_matrix("eigenvalue_estimates");
+  KSP k = nullptr;
+  JF_PETSC(KSPCreate(comm_, &k));
+  JF_PETSC(KSPSetOptionsPrefix(k, (prefix_ + "eig_").c_str()));
+  JF_PETSC(KSPSetOperators(k, matrix_, matrix_));
+  JF_PETSC(KSPSetType(k, KSPCG));
+  PC pc = nullptr;
+  JF_PETSC(KSPGetPC(k, &pc));
+  JF_PETSC(PCSetType(pc, PCNONE));
+  JF_PETSC(KSPSetNormType(k, KSP_NORM_UNPRECONDITIONED));
+  JF_PETSC(KSPSetTolerances(k, 1e-12, PETSC_DEFAULT, PETSC_DEFAULT, std::min<PetscInt>(global_size(), 2000)));
+  JF_PETSC(KSPSetComputeEigenvalues(k, PETSC_TRUE));
+  JF_PETSC(KSPSetFromOptions(k));
+  Vec b = nullptr, x = nullptr;
+  JF_PETSC(MatCreateVecs(matrix_, &x, &b));
+  PetscInt lo = 0, hi = 0;
+  JF_PETSC(VecGetOwnershipRange(b, &lo, &hi));
+  PetscScalar* a = nullptr;
+  JF_PETSC(VecGetArrayWrite(b, &a));
+  for (PetscInt i = lo; i < hi; ++i) a[i - lo] = probe_component(i);
+  JF_PETSC(VecRestoreArrayWrite(b, &a));
+  JF_PETSC(KSPSolve(k, b, x));
+  KSPConvergedReason reason;
+  PetscInt its = 0;
+  JF_PETSC(KSPGetConvergedReason(k, &reason));
+  JF_PETSC(KSPGetIterationNumber(k, &its));
+  std::vector<PetscReal> re(static_cast<std::size_t>(its) + 2), im(static_cast<std::size_t>(its) + 2);
+  PetscInt n_eig = 0;
+  JF_PETSC(KSPComputeEigenvalues(k, its + 2, re.data(), im.data(), &n_eig));
+  VecDestroy(&b);
+  VecDestroy(&x);
+  KSPDestroy(&k);
+  double lmin = 0.0, lmax = 0.0;
+  if (n_eig > 0) {
+    lmin = *std::min_element(re.begin(), re.begin() + n_eig);
+    lmax = *std::max_element(re.begin(), re.begin() + n_eig);
+  }
+  if (reason == KSP_DIVERGED_INDEFINITE_MAT) lmin = std::min(lmin, 0.0);
+  return {lmin, lmax};
+}
+
+bool ResistanceSystem::is_symmetric(double tol) const {
+  require_matrix("is_symmetric");
+  // MatIsTranspose(A, A) compares the entries; MatIsSymmetric would just return the
+  // MAT_SYMMETRIC flag that build_matrix sets.
+  Mat copy = aij_copy(matrix_);
+  PetscBool symmetric = PETSC_FALSE;
+  JF_PETSC(MatIsTranspose(copy, copy, tol, &symmetric));
+  MatDestroy(&copy);
+  return symmetric == PETSC_TRUE;
+}
+
+MatrixTriplets ResistanceSystem::gather_triplets(int root) const {
+  require_matrix("gather_triplets");
+  Mat copy = aij_copy(matrix_);  // MatGetRow of SBAIJ gives only the upper triangle
+  PetscInt lo = 0, hi = 0;
+  JF_PETSC(MatGetOwnershipRange(copy, &lo, &hi));
+  std::vector<PetscInt> rows, cols;
+  std::vector<double> vals;
+  for (PetscInt i = lo; i < hi; ++i) {
+    PetscInt n = 0;
+    const PetscInt* c = nullptr;
+    const PetscScalar* v = nullptr;
+    JF_PETSC(MatGetRow(copy, i, &n, &c, &v));
+    for (PetscInt k = 0; k < n; ++k) {
+      rows.push_back(i);
+      cols.push_back(c[k]);
+      vals.push_back(v[k]);
+    }
+    JF_PETSC(MatRestoreRow(copy, i, &n, &c, &v));
+  }
+  MatDestroy(&copy);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm_, &rank);
+  MPI_Comm_size(comm_, &size);
+  int count = static_cast<int>(rows.size());
+  std::vector<int> counts(size), displs(size);
+  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_);
+  int total = 0;
+  if (rank == root) {
+    for (int p = 0; p < size; ++p) {
+      displs[p] = total;
+      total += counts[p];
+    }
+  }
+  MatrixTriplets all;
+  all.size = global_size();
+  std::vector<PetscInt> r_all(rank == root ? total : 0), c_all(rank == root ? total : 0);
+  std::vector<double> v_all(rank == root ? total : 0);
+  MPI_Gatherv(rows.data(), count, MPIU_INT, r_all.data(), counts.data(), displs.data(), MPIU_INT, root, comm_);
+  MPI_Gatherv(cols.data(), count, MPIU_INT, c_all.data(), counts.data(), displs.data(), MPIU_INT, root, comm_);
+  MPI_Gatherv(vals.data(), count, MPI_DOUBLE, v_all.data(), counts.data(), displs.data(), MPI_DOUBLE, root, comm_);
+  if (rank != root) return all;
+  std::vector<std::size_t> order(static_cast<std::size_t>(total));
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return r_all[a] != r_all[b] ? r_all[a] < r_all[b] : c_all[a] < c_all[b];
+  });
+  for (std::size_t k : order) {
+    all.rows.push_back(r_all[k]);
+    all.cols.push_back(c_all[k]);
+    all.values.push_back(v_all[k]);
+  }
+  return all;
+}
+
+std::vector<double> ResistanceSystem::gather_dense(int root) const {
+  MatrixTriplets t = gather_triplets(root);
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (rank != root) return {};
+  const std::size_t n = static_cast<std::size_t>(t.size);
+  std::vector<double> dense(n * n, 0.0);
+  for (std::size_t k = 0; k < t.values.size(); ++k) {
+    dense[static_cast<std::size_t>(t.rows[k]) * n + static_cast<std::size_t>(t.cols[k])] = t.values[k];
+  }
+  return dense;
+}
+
+std::string ResistanceSystem::matrix_type() const {
+  if (matrix_ == nullptr) return "none";
+  MatType type = nullptr;
+  JF_PETSC(MatGetType(matrix_, &type));
+  return type ? type : "unknown";
+}
+
+std::string ResistanceSystem::pc_description() const {
+  std::string description = pc_type();
+  PC pc = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  if (description == PCBJACOBI && sub_pc_configured_) {
+    PetscInt n_sub = 0;
+    KSP* sub = nullptr;
+    JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
+    if (n_sub > 0) {
+      PC sub_pc = nullptr;
+      PCType sub_type = nullptr;
+      JF_PETSC(KSPGetPC(sub[0], &sub_pc));
+      JF_PETSC(PCGetType(sub_pc, &sub_type));
+      description += std::string(" (sub ") + (sub_type ? sub_type : "unknown") + ")";
+    }
+  }
+  return description;
+}
+
+std::string ResistanceSystem::pc_type() const {
+  PC pc = nullptr;
+  PCType type = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  JF_PETSC(PCGetType(pc, &type));
+  return type ? type : "unknown";
+}
+
+}  // namespace jamflow::hydro

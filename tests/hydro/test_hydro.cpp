@@ -1,0 +1,378 @@
+// Tests of the distributed resistance system (module hydro). Every check compares with an
+// independent computation (serial dense assembly, dense Cholesky), an exact property
+// (symmetry, lambda_min = drag) or a documented behaviour (structure reuse, error policy).
+#include <gtest/gtest.h>
+#include <mpi.h>
+#include <petscsys.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "synthetic_system.hpp"
+
+namespace jamflow::hydro {
+namespace {
+
+using testing::assemble;
+using testing::dense_reference;
+using testing::make_synthetic;
+using testing::owned_range;
+using testing::SyntheticSystem;
+
+int comm_rank() {
+  int r = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
+  return r;
+}
+int comm_size() {
+  int s = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &s);
+  return s;
+}
+
+// Deterministic right-hand side, a function of the global dof index only.
+std::vector<double> local_rhs(const SyntheticSystem& sys, double phase = 0.0) {
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  std::vector<double> b;
+  for (PetscInt i = 6 * lo; i < 6 * hi; ++i) b.push_back(std::cos(0.37 * i + phase) + 0.1 * (i % 7));
+  return b;
+}
+
+// Gathers a distributed vector (local parts in rank order) onto rank 0.
+std::vector<double> gather_vector(const std::vector<double>& local) {
+  const int size = comm_size();
+  int n = static_cast<int>(local.size());
+  std::vector<int> counts(size), displs(size, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  int total = 0;
+  for (int p = 0; p < size; ++p) {
+    displs[p] = total;
+    total += counts[p];
+  }
+  std::vector<double> all(comm_rank() == 0 ? total : 0);
+  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0,
+              PETSC_COMM_WORLD);
+  return all;
+}
+
+// Dense Cholesky solve (row-major SPD matrix), written out here as an independent reference.
+std::vector<double> dense_cholesky_solve(std::vector<double> a, std::vector<double> b) {
+  const std::size_t n = b.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    double diag = a[j * n + j];
+    for (std::size_t k = 0; k < j; ++k) diag -= a[j * n + k] * a[j * n + k];
+    if (diag <= 0) throw std::runtime_error("dense Cholesky: matrix not positive definite");
+    a[j * n + j] = std::sqrt(diag);
+    for (std::size_t i = j + 1; i < n; ++i) {
+      double s = a[i * n + j];
+      for (std::size_t k = 0; k < j; ++k) s -= a[i * n + k] * a[j * n + k];
+      a[i * n + j] = s / a[j * n + j];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {  // L y = b
+    for (std::size_t k = 0; k < i; ++k) b[i] -= a[i * n + k] * b[k];
+    b[i] /= a[i * n + i];
+  }
+  for (std::size_t i = n; i-- > 0;) {  // L^T x = y
+    for (std::size_t k = i + 1; k < n; ++k) b[i] -= a[k * n + i] * b[k];
+    b[i] /= a[i * n + i];
+  }
+  return b;
+}
+
+double relative_difference(const std::vector<double>& x, const std::vector<double>& ref) {
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    num += (x[i] - ref[i]) * (x[i] - ref[i]);
+    den += ref[i] * ref[i];
+  }
+  return std::sqrt(num / den);
+}
+
+// Sets a prefixed PETSc option for the lifetime of the object.
+class ScopedOption {
+ public:
+  ScopedOption(std::string name, const char* value) : name_(std::move(name)) {
+    PetscOptionsSetValue(nullptr, name_.c_str(), value);
+  }
+  ~ScopedOption() { PetscOptionsClearValue(nullptr, name_.c_str()); }
+
+ private:
+  std::string name_;
+};
+
+TEST(ResistanceSystem, AssembledMatrixIsExactlySymmetric) {
+  const auto sys = make_synthetic(300, 1.0);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto a = rs.gather_dense();
+  if (comm_rank() == 0) {
+    const std::size_t n = 6 * 300;
+    ASSERT_EQ(a.size(), n * n);
+    std::size_t asymmetric = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < i; ++j) asymmetric += a[i * n + j] != a[j * n + i];
+    EXPECT_EQ(asymmetric, 0u);
+  }
+  EXPECT_TRUE(rs.is_symmetric(0.0));
+}
+
+TEST(ResistanceSystem, IsSymmetricDetectsAnAsymmetricBlock) {
+  // Negative control for is_symmetric: one off-diagonal block perturbed on one side only.
+  const auto sys = make_synthetic(40, 1.0);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  rs.begin_assembly();
+  const auto& p = sys.pairs.back();
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  Block6 bump{};
+  bump[1] = 1e-3;
+  if (p.i >= lo && p.i < hi) rs.add_block(p.i, p.j, bump);
+  rs.end_assembly();
+  EXPECT_FALSE(rs.is_symmetric(1e-10));
+}
+
+TEST(ResistanceSystem, GatheredMatrixEqualsSerialDenseAssemblyBitwise) {
+  const auto sys = make_synthetic(300, 1.0, 2, 30);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto a = rs.gather_dense();
+  if (comm_rank() == 0) {
+    const auto ref = dense_reference(sys);
+    ASSERT_EQ(a.size(), ref.size());
+    std::size_t differing = 0;
+    for (std::size_t k = 0; k < ref.size(); ++k) differing += a[k] != ref[k];
+    EXPECT_EQ(differing, 0u) << "entries differing from the serial dense assembly";
+  }
+  // The sorted triplets store exactly the declared block pattern (36 entries per block).
+  const auto t = rs.gather_triplets();
+  if (comm_rank() == 0) {
+    std::size_t blocks = 0;
+    for (const auto& row : sys.columns()) blocks += row.size();
+    EXPECT_EQ(t.values.size(), 36 * blocks);
+    for (std::size_t k = 1; k < t.rows.size(); ++k)
+      ASSERT_TRUE(t.rows[k - 1] < t.rows[k] || (t.rows[k - 1] == t.rows[k] && t.cols[k - 1] < t.cols[k]));
+  }
+}
+
+TEST(ResistanceSystem, OtherMatrixTypesThroughOptionsGiveTheSameMatrixAndSolution) {
+  const auto sys = make_synthetic(60, 1.0);
+  const auto b = local_rhs(sys);
+  const auto ref_a = comm_rank() == 0 ? dense_reference(sys) : std::vector<double>{};
+  const auto ref_x = comm_rank() == 0 ? dense_cholesky_solve(ref_a, gather_vector(b)) : (gather_vector(b), std::vector<double>{});
+  for (const char* type : {"aij", "sbaij"}) {
+    ScopedOption opt("-jftypes_mat_type", type);
+    ResistanceSystem rs(PETSC_COMM_WORLD, "jftypes_");
+    rs.set_rtol(1e-12);
+    assemble(rs, sys, PETSC_COMM_WORLD);
+    EXPECT_NE(rs.matrix_type().find(type), std::string::npos) << rs.matrix_type();
+    const auto a = rs.gather_dense();
+    std::vector<double> x(b.size());
+    rs.solve(b.data(), x.data(), 0);
+    const auto x_all = gather_vector(x);
+    if (comm_rank() == 0) {
+      std::size_t differing = 0;
+      for (std::size_t k = 0; k < ref_a.size(); ++k) differing += a[k] != ref_a[k];
+      EXPECT_EQ(differing, 0u) << type;
+      EXPECT_LT(relative_difference(x_all, ref_x), 1e-7) << type;
+    }
+  }
+}
+
+TEST(ResistanceSystem, MinimumEigenvalueIsTheDrag) {
+  // Pair terms form a PSD "Laplacian" (sum over pairs of (u_i-u_j).K(u_i-u_j) >= 0) that vanishes
+  // on a uniform motion of all particles, so lambda_min(R) = d exactly (6-fold).
+  const double d = 0.5;
+  const auto sys = make_synthetic(60, d);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto [lmin, lmax] = rs.eigenvalue_estimates();
+  EXPECT_GT(lmin, 0.0);
+  EXPECT_GE(lmin, d * (1 - 1e-8));  // Ritz values cannot undershoot lambda_min
+  EXPECT_LT(lmin, d * 1.01);
+  // Gershgorin upper bound on lambda_max, from the dense reference.
+  double gershgorin = 0;
+  if (comm_rank() == 0) {
+    const auto a = dense_reference(sys);
+    const std::size_t n = 360;
+    for (std::size_t i = 0; i < n; ++i) {
+      double s = 0;
+      for (std::size_t j = 0; j < n; ++j) s += std::abs(a[i * n + j]);
+      gershgorin = std::max(gershgorin, s);
+    }
+  }
+  MPI_Bcast(&gershgorin, 1, MPI_DOUBLE, 0, PETSC_COMM_WORLD);
+  EXPECT_LE(lmax, gershgorin * (1 + 1e-12));
+  EXPECT_GT(lmax, lmin);
+}
+
+TEST(ResistanceSystem, SolutionMatchesDenseCholesky) {
+  const auto sys = make_synthetic(60, 1.0, 2, 5);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  rs.set_rtol(1e-12);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto b = local_rhs(sys);
+  std::vector<double> x(b.size()), y(b.size());
+  const SolveStats stats = rs.solve(b.data(), x.data(), 0);
+  EXPECT_GT(stats.reason, 0);
+  rs.multiply(x.data(), y.data());
+  const auto b_all = gather_vector(b), x_all = gather_vector(x), y_all = gather_vector(y);
+  if (comm_rank() == 0) {
+    const auto a = dense_reference(sys);
+    const auto x_ref = dense_cholesky_solve(a, b_all);
+    EXPECT_LT(relative_difference(x_all, x_ref), 1e-7);
+    // multiply() against the dense product.
+    std::vector<double> ax(b_all.size(), 0.0);
+    for (std::size_t i = 0; i < ax.size(); ++i)
+      for (std::size_t j = 0; j < ax.size(); ++j) ax[i] += a[i * ax.size() + j] * x_all[j];
+    EXPECT_LT(relative_difference(y_all, ax), 1e-13);
+  }
+}
+
+TEST(ResistanceSystem, SameStructureKeepsTheMatrixAndANewOneRebuildsIt) {
+  auto sys = make_synthetic(100, 1.0);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const Mat first = rs.matrix();
+  EXPECT_EQ(rs.structure_builds(), 1);
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  auto all = sys.columns();
+  std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
+  EXPECT_FALSE(rs.set_structure(hi - lo, lo, mine));
+  EXPECT_EQ(rs.matrix(), first);
+  EXPECT_EQ(rs.structure_builds(), 1);
+  // Reassembly on the kept structure gives the reference matrix again (values were zeroed).
+  assemble(rs, sys, PETSC_COMM_WORLD, false);
+  auto a = rs.gather_dense();
+  if (comm_rank() == 0) EXPECT_TRUE(a == dense_reference(sys));
+
+  // A block outside the structure and a row owned elsewhere are errors, not silent changes.
+  rs.begin_assembly();
+  const PetscInt far = (lo + sys.n_particles / 2) % sys.n_particles;
+  bool far_is_neighbour = false;
+  if (hi > lo) for (PetscInt c : mine[0]) far_is_neighbour |= c == far;
+  if (hi > lo && !far_is_neighbour) EXPECT_THROW(rs.add_block(lo, far, Block6{}), std::out_of_range);
+  if (comm_size() > 1) EXPECT_THROW(rs.add_block((hi) % sys.n_particles, (hi) % sys.n_particles, Block6{}),
+                                    std::out_of_range);
+  rs.end_assembly();
+
+  // One more pair: new pattern, new matrix, still equal to the reference.
+  sys.pairs.push_back({0, sys.n_particles - 1, testing::pair_block({0.0, 0.0, 1.0}, 1.5)});
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  EXPECT_EQ(rs.structure_builds(), 2);
+  a = rs.gather_dense();
+  if (comm_rank() == 0) EXPECT_TRUE(a == dense_reference(sys));
+}
+
+TEST(ResistanceSystem, NonConvergenceThrowsWithTheReason) {
+  ScopedOption opt("-jfnoconv_ksp_max_it", "2");
+  const auto sys = make_synthetic(100, 1.0, 2, 10);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "jfnoconv_");
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto b = local_rhs(sys);
+  std::vector<double> x(b.size());
+  try {
+    rs.solve(b.data(), x.data(), 0);
+    ADD_FAILURE() << "expected SolverError";
+  } catch (const SolverError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("KSP_DIVERGED_ITS"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("after 2 iterations"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("bjacobi (sub icc)"), std::string::npos) << msg;
+    if (comm_rank() == 0) std::printf("[ message  ] %s\n", msg.c_str());
+  }
+}
+
+TEST(ResistanceSystem, WarmStartReducesIterations) {
+  const auto sys = make_synthetic(300, 1.0, 2, 30);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  const auto b = local_rhs(sys);
+  auto b2 = b;
+  for (std::size_t k = 0; k < b2.size(); ++k) b2[k] *= 1.0 + 1e-4 * std::sin(0.1 * k);  // nearby rhs
+  std::vector<double> x(b.size()), x_cold(b.size()), x_warm(b.size());
+  rs.solve(b.data(), x.data(), 0);
+  const auto cold = rs.solve(b2.data(), x_cold.data(), 1);  // fresh slot: zero initial guess
+  const auto warm = rs.solve(b2.data(), x_warm.data(), 0);  // slot 0 starts from x
+  if (comm_rank() == 0)
+    std::printf("[ warm     ] cold %d iterations, warm %d iterations\n", int(cold.iterations), int(warm.iterations));
+  EXPECT_LT(warm.iterations, cold.iterations);
+  EXPECT_LT(relative_difference(x_warm, x_cold), 1e-6);
+
+  // The KSPMatSolve path gives the same solutions.
+  std::vector<double> y0(b.size()), y1(b.size());
+  ResistanceSystem rs2(PETSC_COMM_WORLD);
+  assemble(rs2, sys, PETSC_COMM_WORLD);
+  rs2.set_rtol(1e-10);
+  rs.set_rtol(1e-10);
+  rs.clear_warm_starts();
+  rs.solve(b.data(), x.data(), 0);
+  rs.solve(b2.data(), x_cold.data(), 1);
+  rs2.solve_many({b.data(), b2.data()}, {y0.data(), y1.data()}, {0, 1}, MultiRhsMethod::kKspMatSolve);
+  EXPECT_LT(relative_difference(y0, x), 1e-8);
+  EXPECT_LT(relative_difference(y1, x_cold), 1e-8);
+}
+
+TEST(ResistanceSystem, ZeroRightHandSideGivesZero) {
+  const auto sys = make_synthetic(30, 1.0);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  std::vector<double> b(rs.local_size(), 0.0), x(rs.local_size(), 1.0);
+  rs.solve(b.data(), x.data(), 0);
+  rs.solve(b.data(), x.data(), 0);  // warm-started zero rhs must not run into max_it
+  for (double v : x) EXPECT_EQ(v, 0.0);
+}
+
+TEST(ResistanceSystem, NearSingularStiffSystemConvergesWithDefaultPc) {
+  // d = 1e-8 (LF_DEM check inputs, lfdem-method.md 2.4) with 30 pairs x1000 (toolchain.md 5).
+  // The rhs is a sum of equal and opposite pair forces, as in the physics (10.3): it has no
+  // component on the nearly singular uniform-motion modes.
+  const auto sys = make_synthetic(300, 1e-8, 2, 30);
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  assemble(rs, sys, PETSC_COMM_WORLD);
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  std::vector<double> b(6 * static_cast<std::size_t>(hi - lo), 0.0);
+  testing::Lcg rng(7);
+  for (const auto& p : sys.pairs) {
+    double g[6];
+    for (double& c : g) c = 2 * rng.uniform() - 1;
+    for (int c = 0; c < 6; ++c) {
+      if (p.i >= lo && p.i < hi) b[6 * (p.i - lo) + c] += g[c];
+      if (p.j >= lo && p.j < hi) b[6 * (p.j - lo) + c] -= g[c];
+    }
+  }
+  std::vector<double> x(b.size()), r(b.size());
+  const SolveStats stats = rs.solve(b.data(), x.data(), 0);
+  rs.multiply(x.data(), r.data());
+  double rr = 0, bb = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    rr += (b[k] - r[k]) * (b[k] - r[k]);
+    bb += b[k] * b[k];
+  }
+  double sums[2] = {rr, bb}, total[2];
+  MPI_Allreduce(sums, total, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  if (comm_rank() == 0)
+    std::printf("[ stiff    ] d=1e-8, 30 pairs x1000, %d ranks: %d iterations, true relative residual %.2e, %.1f ms\n",
+                comm_size(), int(stats.iterations), std::sqrt(total[0] / total[1]), 1e3 * stats.seconds);
+  EXPECT_GT(stats.reason, 0);
+  EXPECT_LT(std::sqrt(total[0] / total[1]), 1e-7);
+}
+
+TEST(ResistanceSystem, BadInputIsRejected) {
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  EXPECT_THROW(rs.set_rtol(0.0), std::invalid_argument);
+  EXPECT_THROW(rs.set_max_iterations(0), std::invalid_argument);
+  EXPECT_THROW(rs.begin_assembly(), std::logic_error);
+  // Missing diagonal.
+  auto [lo, hi] = owned_range(10, comm_rank(), comm_size());
+  std::vector<std::vector<PetscInt>> cols(static_cast<std::size_t>(hi - lo));
+  EXPECT_THROW(rs.set_structure(hi - lo, lo, cols), std::invalid_argument);
+  // Wrong first block.
+  for (PetscInt r = 0; r < hi - lo; ++r) cols[r] = {lo + r};
+  EXPECT_THROW(rs.set_structure(hi - lo, lo + 1, cols), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace jamflow::hydro
