@@ -1,7 +1,7 @@
 #pragma once
 // Registry of the pair-interaction kinds: one line per kind, with how its forces scale with the
 // shear rate (method 5.1 force components) and how its xF stresslet is split between the two
-// particles (method 7). The pair loop (forces/stress modules) iterates over this table.
+// particles (method 7). Meant for the pair loop of the forces/stress modules to iterate over.
 #include <array>
 #include <string_view>
 
