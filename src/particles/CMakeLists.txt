@@ -1,1 +1,3 @@
-jamflow_add_module(NAME particles SOURCES configuration.cpp DEPS jamflow::geometry)
+jamflow_add_module(NAME particles
+                   SOURCES configuration.cpp init_configuration.cpp lfdem_format.cpp
+                   DEPS jamflow::geometry)

@@ -1,0 +1,139 @@
+// generate_configuration: overlap-free (brute force), exact volume fraction, species mix
+// per method doc section 8, determinism, argument checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <tuple>
+
+#include "configuration_checks.hpp"
+#include "jamflow/particles/initial_configuration.hpp"
+
+namespace jamflow {
+namespace {
+
+using test::kPi;
+
+double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
+
+/// Checks every generated configuration must pass.
+void expect_valid(const InitSpec& spec, const Configuration& c) {
+  ASSERT_EQ(c.size(), spec.count);
+  ASSERT_EQ(c.position.size(), spec.count);
+  EXPECT_EQ(c.strain, 0.0);
+  // Cubic box by default, volume fraction exact from the box.
+  EXPECT_DOUBLE_EQ(c.box.ly, c.box.lx * spec.box_aspect_y);
+  EXPECT_DOUBLE_EQ(c.box.lz, c.box.lx * spec.box_aspect_z);
+  EXPECT_NEAR(c.volume_fraction() / spec.volume_fraction, 1.0, 1e-12);
+  EXPECT_TRUE(test::inside_box(c));
+
+  // Species: N1 = round(phi1 V / v1), V = N / (phi1/v1 + phi2/v2), small ones first.
+  const double v1 = sphere_volume(1.0), v2 = sphere_volume(spec.size_ratio);
+  const double phi1 = spec.volume_fraction * spec.small_volume_share, phi2 = spec.volume_fraction - phi1;
+  const auto small = static_cast<std::size_t>(std::round(phi1 * spec.count / (phi1 / v1 + phi2 / v2) / v1));
+  for (std::size_t k = 0; k < c.size(); ++k) ASSERT_EQ(c.radius[k], k < small ? 1.0 : spec.size_ratio) << k;
+  const SpeciesCounts counts = bidisperse_counts(spec);
+  EXPECT_EQ(counts.small, small);
+  EXPECT_EQ(counts.large, spec.count - small);
+  // Species volume fractions match the requested share within one particle's rounding.
+  const double V = c.box.volume();
+  EXPECT_NEAR(small * v1 / V, phi1, (v1 + v2) / V);
+  EXPECT_NEAR((c.size() - small) * v2 / V, phi2, (v1 + v2) / V);
+
+  EXPECT_GE(test::brute_force_min_surface_gap(c), kMinimumSurfaceGap);
+}
+
+class GenerateGrid : public ::testing::TestWithParam<std::tuple<std::size_t, double>> {};
+
+TEST_P(GenerateGrid, OverlapFreeWithRequestedVolumeFractionAndMix) {
+  InitSpec spec;
+  spec.count = std::get<0>(GetParam());
+  spec.volume_fraction = std::get<1>(GetParam());
+  spec.seed = 7;
+  const Configuration c = generate_configuration(spec);
+  expect_valid(spec, c);
+}
+
+INSTANTIATE_TEST_SUITE_P(Particles, GenerateGrid,
+                         ::testing::Combine(::testing::Values(std::size_t{2}, std::size_t{100},
+                                                              std::size_t{500}, std::size_t{2000}),
+                                            ::testing::Values(0.3, 0.56, 0.60)));
+
+TEST(GenerateConfiguration, NearRandomClosePackingN200) {
+  InitSpec spec;
+  spec.count = 200;
+  spec.volume_fraction = 0.64;
+  const Configuration c = generate_configuration(spec);
+  expect_valid(spec, c);
+}
+
+TEST(GenerateConfiguration, LfdemCheckCaseCountsAndBox) {
+  // Published LF_DEM check configuration (data/README.md): N = 200, phi = 0.45 -> 147 small
+  // + 53 large, cubic box of side 13.9626.
+  InitSpec spec;
+  spec.count = 200;
+  spec.volume_fraction = 0.45;
+  const SpeciesCounts n = bidisperse_counts(spec);
+  EXPECT_EQ(n.small, 147u);
+  EXPECT_EQ(n.large, 53u);
+  const Configuration c = generate_configuration(spec);
+  EXPECT_NEAR(c.box.lx, 13.9626, 5e-5);
+  expect_valid(spec, c);
+}
+
+TEST(GenerateConfiguration, MonodisperseAndAnisotropicBox) {
+  InitSpec spec;
+  spec.count = 300;
+  spec.volume_fraction = 0.5;
+  spec.size_ratio = 1.0;
+  spec.box_aspect_y = 0.5;
+  spec.box_aspect_z = 2.0;
+  const Configuration c = generate_configuration(spec);
+  expect_valid(spec, c);
+}
+
+TEST(GenerateConfiguration, SameSeedIsBitwiseIdenticalOtherSeedDiffers) {
+  InitSpec spec;
+  spec.count = 500;
+  spec.volume_fraction = 0.56;
+  spec.seed = 12345;
+  const Configuration a = generate_configuration(spec), b = generate_configuration(spec);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(a.radius.data(), b.radius.data(), a.size() * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&a.box, &b.box, sizeof(Box)), 0);
+  spec.seed = 12346;
+  const Configuration d = generate_configuration(spec);
+  std::size_t same = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) same += (a.position[k].x == d.position[k].x) ? 1 : 0;
+  EXPECT_LT(same, a.size() / 10);
+}
+
+TEST(GenerateConfiguration, RejectsBadSpecs) {
+  InitSpec ok;
+  ok.count = 100;
+  ok.volume_fraction = 0.5;
+  auto expect_invalid = [](InitSpec s) { EXPECT_THROW(generate_configuration(s), std::invalid_argument); };
+  InitSpec s = ok; s.volume_fraction = 0.65; expect_invalid(s);
+  s = ok; s.volume_fraction = 0.0; expect_invalid(s);
+  s = ok; s.volume_fraction = std::nan(""); expect_invalid(s);
+  s = ok; s.count = 1; expect_invalid(s);
+  s = ok; s.size_ratio = 0.9; expect_invalid(s);
+  s = ok; s.small_volume_share = 1.5; expect_invalid(s);
+  s = ok; s.box_aspect_y = 0.0; expect_invalid(s);
+  // Two spheres in a box smaller than a large diameter: a particle would touch its image.
+  s = ok; s.count = 2; s.box_aspect_z = 0.1; expect_invalid(s);
+  try {
+    s = ok; s.volume_fraction = 0.7;
+    generate_configuration(s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("volume_fraction"), std::string::npos);
+    EXPECT_EQ(msg.find('\n'), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace jamflow
