@@ -1,0 +1,232 @@
+#pragma once
+// Typed scene configuration: a TOML scene file parsed once, at the edge, into plain structs.
+// Every key has a type, a default and an allowed range; the full list (the specification)
+// is docs/scene-keys.md, and a unit test keeps the parser and that table in agreement.
+//
+// Units (docs/conventions.md): lengths in a (small radius), forces in F0 (repulsion
+// amplitude), stresses in sigma0 = F0/(6 pi a^2), times in 6 pi eta0 a^2/F0, strain
+// dimensionless, spring constants in F0/a.
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace jamflow::config {
+
+/// How the contact spring constant kn is chosen (lfdem-method.md section 3.2).
+enum class ContactStiffness {
+  adaptive,  ///< start at kn, adapt so that the largest overlap stays near overlap_target
+  fixed,     ///< kn as given
+  stress     ///< kn = kn_per_stress * |shear.stress| (LF_DEM's "kn = ...s"); stress control only
+};
+enum class LubricationModel { tangential, normal, none };
+/// Which rotational stresslet resistance enters the stress (lfdem-method.md section 7).
+enum class RotationalStresslet { jeffrey, lfdem };
+enum class ShearControl { stress, rate };
+enum class IntegratorMethod { heun, euler };
+
+std::string to_string(ContactStiffness v);
+std::string to_string(LubricationModel v);
+std::string to_string(RotationalStresslet v);
+std::string to_string(ShearControl v);
+std::string to_string(IntegratorMethod v);
+
+/// The whole resolved scene. Defaults are the documented defaults; a default-constructed
+/// Scene is NOT valid on its own (stress control needs shear.stress).
+struct Scene {
+  struct Particles {
+    int count = 500;                 ///< N
+    double volume_fraction = 0.56;   ///< phi
+    double size_ratio = 1.4;         ///< large radius / small radius
+    double small_volume_share = 0.5; ///< phi_small / phi (0.5: equal volume fractions)
+    std::uint64_t seed = 1;          ///< random seed for generated configurations
+    std::string configuration;       ///< "" = generate; otherwise an absolute, normalised path
+    auto tie() const {
+      return std::tie(count, volume_fraction, size_ratio, small_volume_share, seed, configuration);
+    }
+  };
+  struct Contact {
+    double friction = 1.0;           ///< mu
+    ContactStiffness stiffness = ContactStiffness::adaptive;
+    double kn = 1e4;                 ///< F0/a: fixed value, or the starting value (adaptive)
+    double kn_per_stress = 1000.0;   ///< (F0/a)/sigma0, used when stiffness = stress
+    double kt_ratio = 0.5;           ///< kt/kn
+    double overlap_target = 0.03;    ///< a, target largest overlap (adaptive)
+    double relaxation_time = 1e-3;   ///< tau_n, normal dashpot time
+    auto tie() const {
+      return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target,
+                      relaxation_time);
+    }
+  };
+  struct Repulsion {
+    double debye_length = 0.02;      ///< lambda / a
+    bool enabled = true;
+    auto tie() const { return std::tie(debye_length, enabled); }
+  };
+  struct Attraction {
+    double contact_force = 0.0;      ///< F_A / F0
+    double smoothing = 0.1;          ///< H / abar
+    double cutoff = 1.0;             ///< surface-gap cut-off / abar
+    auto tie() const { return std::tie(contact_force, smoothing, cutoff); }
+  };
+  struct Lubrication {
+    LubricationModel model = LubricationModel::tangential;
+    double regularisation = 1e-3;    ///< delta
+    double max_gap = 0.5;            ///< reduced-gap cut-off
+    double drag = 1.0;               ///< one-body Stokes drag coefficient
+    RotationalStresslet rotational_stresslet = RotationalStresslet::jeffrey;
+    auto tie() const { return std::tie(model, regularisation, max_gap, drag, rotational_stresslet); }
+  };
+  struct Shear {
+    ShearControl control = ShearControl::stress;
+    std::optional<double> stress;    ///< sigma / sigma0 (required for stress control)
+    std::optional<double> rate;      ///< in F0/(6 pi eta0 a^2) (required for rate control)
+    double strain = 1.0;             ///< total strain to run
+    auto tie() const { return std::tie(control, stress, rate, strain); }
+  };
+  struct Integrator {
+    IntegratorMethod method = IntegratorMethod::heun;
+    double disp_max = 1e-3;          ///< a, largest displacement per step (adaptive dt)
+    double initial_dt = 1e-4;
+    double max_dt = 1.0;
+    auto tie() const { return std::tie(method, disp_max, initial_dt, max_dt); }
+  };
+  struct Neighbour {
+    double skin = 0.4;               ///< a
+    auto tie() const { return std::tie(skin); }
+  };
+  struct Decomposition {
+    double repartition_threshold = 1.2;  ///< max/mean load that triggers repartitioning
+    auto tie() const { return std::tie(repartition_threshold); }
+  };
+  struct Output {
+    double data_interval = 0.01;         ///< strain between rheology rows
+    double snapshot_interval = 0.5;      ///< strain; 0 = no snapshots
+    double checkpoint_interval = 0.1;    ///< strain; 0 = none by strain
+    double checkpoint_wall_seconds = 600.0;  ///< wall seconds; 0 = none by wall clock
+    auto tie() const {
+      return std::tie(data_interval, snapshot_interval, checkpoint_interval,
+                      checkpoint_wall_seconds);
+    }
+  };
+  struct Statistics {
+    double transient = 0.2;          ///< fraction of the strain discarded
+    int blocks = 10;                 ///< blocks for block averaging
+    auto tie() const { return std::tie(transient, blocks); }
+  };
+  struct State {
+    double rest_rate_fraction = 0.01;
+    double rest_strain = 0.01;
+    double rest_time = 50.0;
+    double jam_stress = 10.0;        ///< sigma0
+    double max_time = 1e9;
+    auto tie() const {
+      return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time);
+    }
+  };
+  struct Run {
+    double wall_limit = 0.0;         ///< seconds; 0 = none
+    bool quiet = false;
+    auto tie() const { return std::tie(wall_limit, quiet); }
+  };
+  struct Solver {
+    double ksp_rtol = 1e-8;
+    int ksp_max_it = 10000;
+    std::string petsc_options;       ///< passed verbatim to PETSc (see petsc_options())
+    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, petsc_options); }
+  };
+
+  Particles particles;
+  Contact contact;
+  Repulsion repulsion;
+  Attraction attraction;
+  Lubrication lubrication;
+  Shear shear;
+  Integrator integrator;
+  Neighbour neighbour;
+  Decomposition decomposition;
+  Output output;
+  Statistics statistics;
+  State state;
+  Run run;
+  Solver solver;
+
+  auto tie() const {
+    return std::tie(particles, contact, repulsion, attraction, lubrication, shear, integrator,
+                    neighbour, decomposition, output, statistics, state, run, solver);
+  }
+};
+
+// Equality, field by field (used by the round-trip test and by restart checks).
+#define JAMFLOW_CONFIG_EQ(T)                                                            \
+  inline bool operator==(const T& a, const T& b) { return a.tie() == b.tie(); }        \
+  inline bool operator!=(const T& a, const T& b) { return !(a == b); }
+JAMFLOW_CONFIG_EQ(Scene::Particles)
+JAMFLOW_CONFIG_EQ(Scene::Contact)
+JAMFLOW_CONFIG_EQ(Scene::Repulsion)
+JAMFLOW_CONFIG_EQ(Scene::Attraction)
+JAMFLOW_CONFIG_EQ(Scene::Lubrication)
+JAMFLOW_CONFIG_EQ(Scene::Shear)
+JAMFLOW_CONFIG_EQ(Scene::Integrator)
+JAMFLOW_CONFIG_EQ(Scene::Neighbour)
+JAMFLOW_CONFIG_EQ(Scene::Decomposition)
+JAMFLOW_CONFIG_EQ(Scene::Output)
+JAMFLOW_CONFIG_EQ(Scene::Statistics)
+JAMFLOW_CONFIG_EQ(Scene::State)
+JAMFLOW_CONFIG_EQ(Scene::Run)
+JAMFLOW_CONFIG_EQ(Scene::Solver)
+JAMFLOW_CONFIG_EQ(Scene)
+#undef JAMFLOW_CONFIG_EQ
+
+/// A bad scene. what() is one line:
+///   "scene: <key>: <problem>; allowed: <range or choices>"
+///   "scene: cannot read '<path>': <reason>"
+///   "scene: <path>:<line>:<col>: <toml message>"
+class SceneError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads, overrides and validates a scene file. Each override is "section.key=value"; the
+/// value is parsed as a TOML value, and a value that is not valid TOML is taken as a string
+/// (so shear.control=rate works). Relative particles.configuration paths are resolved
+/// against the directory of `path`. Throws SceneError.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// As load_scene, from TOML text; relative paths are resolved against base_dir.
+Scene scene_from_string(const std::string& toml_text,
+                        const std::vector<std::string>& overrides = {},
+                        const std::string& base_dir = ".");
+
+/// The scene as TOML text, every key written; load_scene of it gives an equal Scene.
+std::string to_toml(const Scene& scene);
+
+/// The resolved scene as JSON, {"section": {"key": value}}; enums as strings, absent
+/// optional values (shear.stress / shear.rate) as null.
+nlohmann::json to_json(const Scene& scene);
+
+/// solver.petsc_options split at whitespace (no quoting).
+std::vector<std::string> petsc_options(const Scene& scene);
+
+/// The normal spring constant at the start of a run, in F0/a: contact.kn, or
+/// contact.kn_per_stress * |shear.stress| when contact.stiffness = stress.
+double initial_normal_stiffness(const Scene& scene);
+
+/// One documented key, as the parser knows it (type, default and allowed range as text;
+/// docs/scene-keys.md holds the same four columns).
+struct KeyDescription {
+  std::string section;
+  std::string key;
+  std::string type;           ///< "integer", "float", "boolean" or "string"
+  std::string default_value;  ///< as TOML text, or "none" for a key without default
+  std::string allowed;        ///< the text used after "allowed:" in error messages
+};
+
+/// Every key of every section, in the order of docs/scene-keys.md.
+const std::vector<KeyDescription>& scene_keys();
+
+}  // namespace jamflow::config
