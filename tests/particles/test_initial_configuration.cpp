@@ -13,36 +13,7 @@
 namespace jamflow {
 namespace {
 
-using test::kPi;
-
-double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
-
-/// Checks every generated configuration must pass.
-void expect_valid(const InitSpec& spec, const Configuration& c) {
-  ASSERT_EQ(c.size(), spec.count);
-  ASSERT_EQ(c.position.size(), spec.count);
-  EXPECT_EQ(c.strain, 0.0);
-  // Cubic box by default, volume fraction exact from the box.
-  EXPECT_DOUBLE_EQ(c.box.ly, c.box.lx * spec.box_aspect_y);
-  EXPECT_DOUBLE_EQ(c.box.lz, c.box.lx * spec.box_aspect_z);
-  EXPECT_NEAR(c.volume_fraction() / spec.volume_fraction, 1.0, 1e-12);
-  EXPECT_TRUE(test::inside_box(c));
-
-  // Species: N1 = round(phi1 V / v1), V = N / (phi1/v1 + phi2/v2), small ones first.
-  const double v1 = sphere_volume(1.0), v2 = sphere_volume(spec.size_ratio);
-  const double phi1 = spec.volume_fraction * spec.small_volume_share, phi2 = spec.volume_fraction - phi1;
-  const auto small = static_cast<std::size_t>(std::round(phi1 * spec.count / (phi1 / v1 + phi2 / v2) / v1));
-  for (std::size_t k = 0; k < c.size(); ++k) ASSERT_EQ(c.radius[k], k < small ? 1.0 : spec.size_ratio) << k;
-  const SpeciesCounts counts = bidisperse_counts(spec);
-  EXPECT_EQ(counts.small, small);
-  EXPECT_EQ(counts.large, spec.count - small);
-  // Species volume fractions match the requested share within one particle's rounding.
-  const double V = c.box.volume();
-  EXPECT_NEAR(small * v1 / V, phi1, (v1 + v2) / V);
-  EXPECT_NEAR((c.size() - small) * v2 / V, phi2, (v1 + v2) / V);
-
-  EXPECT_GE(test::brute_force_min_surface_gap(c), kMinimumSurfaceGap);
-}
+using test::expect_valid;
 
 class GenerateGrid : public ::testing::TestWithParam<std::tuple<std::size_t, double>> {};
 
