@@ -1,0 +1,121 @@
+// Fits of the constitutive model to flow-curve tables (docs/model.md, "Fit rules").
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "jamflow/model/constitutive.hpp"
+#include "jamflow/model/flow_table.hpp"
+#include "jamflow/model/nlls.hpp"
+
+namespace jamflow::model {
+
+// How sigma_y(phi) and K(phi) are interpolated between the fitted volume fractions.
+enum class PhiInterpolation {
+  divergence,        // sigma_y = c (phi_y^m - phi)^-p; K = c_K (phi_y^m - phi)^-p_K (same phi_y^m)
+  piecewise_linear,  // linear between fitted phi, NaN outside [phi_min, phi_max]
+};
+std::string to_string(PhiInterpolation form);
+PhiInterpolation phi_interpolation_from_string(const std::string& name);
+
+struct FitOptions {
+  FrictionForm f_form = FrictionForm::stretched;
+  bool free_n = false;  // fit the HB exponent n too
+  double n = 0.5;       // fixed HB exponent when free_n is false (PRL: 0.5)
+  // true: the HB fit models eta_r = eta_HB + eta_C with eta_C fixed from the frictional fit
+  // (consistent with PRL Eq. 4); false: eta_r = eta_HB alone, as the PRL text literally says.
+  bool include_frictional_in_hb_fit = true;
+  PhiInterpolation interpolation = PhiInterpolation::divergence;
+  bool skip_ill_posed_curves = false;  // skip (and report) HB curves that cannot be fitted
+  int curve_points = 120;              // points per prediction curve
+};
+
+struct FrictionFractionFit {
+  FrictionForm form = FrictionForm::stretched;
+  Param sigma_star, beta;  // beta unused (0) for wyart_cates
+  std::size_t points = 0;
+  double chi2 = 0.0;
+  std::size_t dof = 0;
+  FrictionFraction model() const;
+};
+
+struct FrictionalFit {
+  Param phi_J0, phi_Jmu, alpha0, alpha_mu;
+  FrictionFractionFit f;
+  std::size_t points = 0;
+  double chi2 = 0.0;
+  std::size_t dof = 0;
+  FrictionalModel model() const;
+};
+
+struct HerschelBulkleyFit {
+  double phi = 0.0;
+  double F_A = 0.0;
+  Param sigma_y, K, n;  // sigma_y in sigma_hat units; n.stderr_ = 0 when n is fixed
+  std::size_t points = 0;
+  double sigma_hat_max = 0.0;  // largest scaled stress that entered the fit
+  double chi2 = 0.0;
+  std::size_t dof = 0;
+  HerschelBulkley model() const;
+};
+
+// f(sigma_hat) fitted to measured frictional fractions (weights 1/err^2 when all err > 0).
+FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat,
+                                          const std::vector<double>& f,
+                                          const std::vector<double>& f_err, FrictionForm form);
+
+// Frictional part from the non-cohesive (F_A = 0) flowing rows: f first, then phi_J^0,
+// phi_J^mu, alpha^0, alpha^mu with f fixed. Needs >= 2 distinct phi and >= 5 rows.
+FrictionalFit fit_frictional(const std::vector<FlowPoint>& points, FrictionForm form);
+
+// Indices (into curve.points) of the rows that enter the HB fit: flowing rows with stress up to
+// and including the viscosity minimum of the flowing rows. Throws when the minimum is the
+// lowest-stress flowing row (no yielding/shear-thinning data).
+std::vector<std::size_t> select_herschel_bulkley_points(const FlowCurve& curve);
+
+// HB fit of one flow curve (F_A > 0). `frictional` is added as a fixed term when given and
+// options.include_frictional_in_hb_fit is true.
+HerschelBulkleyFit fit_herschel_bulkley(const FlowCurve& curve, const FrictionalModel* frictional,
+                                        const FitOptions& options);
+
+// sigma_y(phi) or K(phi) at one F_A.
+struct PhiLaw {
+  PhiInterpolation form = PhiInterpolation::piecewise_linear;
+  std::vector<double> phi, values;  // the fitted points (piecewise form, and for reference)
+  Param c, phi_div, p;              // divergence form
+  double value(double phi) const;
+};
+
+// Everything needed to predict eta_r(phi, sigma_hat) at one F_A.
+struct AttractionModel {
+  double F_A = 0.0;
+  bool has_hb = false;  // false at F_A = 0 (no HB fits): eta = eta_C
+  double n = 0.5;
+  PhiLaw sigma_y, K;
+  FrictionalModel frictional;
+  FlowModel at(double phi) const;
+};
+
+// Divergence fit y = c (phi_div - phi)^-p in log space (weights from the stderrs when all > 0);
+// phi_div fixed when `fixed_phi_div` is given. Needs > number of free parameters points.
+PhiLaw fit_divergence_law(const std::vector<double>& phi, const std::vector<Param>& values,
+                          std::optional<double> fixed_phi_div = std::nullopt);
+
+struct FitReport {
+  std::optional<FrictionalFit> frictional;
+  std::vector<HerschelBulkleyFit> herschel_bulkley;
+  std::vector<std::string> skipped;  // one-line reasons for curves left out
+  FitOptions options;
+};
+
+// The whole table: frictional part from F_A = 0 rows (if any), HB for every F_A > 0 curve.
+// Throws std::invalid_argument with a one-line message on ill-posed input.
+FitReport fit_table(const std::vector<FlowPoint>& points, const FitOptions& options);
+
+// sigma_y(phi), K(phi) from the HB fits at F_A (within 1e-9) with the frictional part.
+// Divergence form needs >= 4 fitted phi; with fewer the piecewise-linear form is used.
+AttractionModel build_attraction_model(const FitReport& report, double F_A,
+                                       PhiInterpolation form);
+
+}  // namespace jamflow::model

@@ -1,0 +1,144 @@
+#include "jamflow/model/fit_json.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace jamflow::model {
+namespace {
+
+using nlohmann::json;
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+const json& member(const json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) {
+    throw std::runtime_error(fmt::format("fit.json: key '{}{}' missing", where, key));
+  }
+  return j.at(key);
+}
+
+double number(const json& j, const char* key, const std::string& where) {
+  const json& v = member(j, key, where);
+  if (!v.is_number()) {
+    throw std::runtime_error(fmt::format("fit.json: key '{}{}' must be a number", where, key));
+  }
+  return v.get<double>();
+}
+
+Param param(const json& j, const char* key, const std::string& where) {
+  const json& p = member(j, key, where);
+  const std::string inner = where + key + ".";
+  Param out;
+  out.value = number(p, "value", inner);
+  out.stderr_ = p.contains("stderr") && p.at("stderr").is_number() ? p.at("stderr").get<double>() : 0.0;
+  return out;
+}
+
+json law_to_json(const PhiLaw& law) {
+  json j{{"form", to_string(law.form)}, {"phi", law.phi}, {"values", law.values}};
+  if (law.form == PhiInterpolation::divergence) {
+    j["c"] = to_json(law.c);
+    j["phi_div"] = to_json(law.phi_div);
+    j["p"] = to_json(law.p);
+  }
+  return j;
+}
+
+}  // namespace
+
+json to_json(const Param& p) {
+  return json{{"value", number_or_null(p.value)}, {"stderr", number_or_null(p.stderr_)}};
+}
+
+json to_json(const FitReport& report) {
+  json j;
+  j["units"] = {{"stress", "sigma_hat = (sigma/sigma0)/(1 + F_A)"},
+                {"rate", "rate_hat = sigma_hat/eta_r"}};
+  j["options"] = {{"f_form", to_string(report.options.f_form)},
+                  {"free_n", report.options.free_n},
+                  {"n", report.options.n},
+                  {"include_frictional_in_hb_fit", report.options.include_frictional_in_hb_fit},
+                  {"interpolation", to_string(report.options.interpolation)}};
+  if (report.frictional) {
+    const FrictionalFit& fr = *report.frictional;
+    json f{{"form", to_string(fr.f.form)}, {"sigma_star", to_json(fr.f.sigma_star)},
+           {"points", fr.f.points}, {"chi2", fr.f.chi2}, {"dof", fr.f.dof}};
+    if (fr.f.form == FrictionForm::stretched) f["beta"] = to_json(fr.f.beta);
+    j["frictional"] = {{"phi_J_0", to_json(fr.phi_J0)}, {"phi_J_mu", to_json(fr.phi_Jmu)},
+                       {"alpha_0", to_json(fr.alpha0)}, {"alpha_mu", to_json(fr.alpha_mu)},
+                       {"f", f}, {"points", fr.points}, {"chi2", fr.chi2}, {"dof", fr.dof}};
+  } else {
+    j["frictional"] = nullptr;
+  }
+  j["herschel_bulkley"] = json::array();
+  for (const HerschelBulkleyFit& hb : report.herschel_bulkley) {
+    j["herschel_bulkley"].push_back({{"phi", hb.phi}, {"F_A", hb.F_A},
+                                     {"sigma_y", to_json(hb.sigma_y)}, {"K", to_json(hb.K)},
+                                     {"n", hb.n.value}, {"n_stderr", hb.n.stderr_},
+                                     {"n_free", report.options.free_n}, {"points", hb.points},
+                                     {"sigma_hat_max", hb.sigma_hat_max}, {"chi2", hb.chi2},
+                                     {"dof", hb.dof}});
+  }
+  j["skipped"] = report.skipped;
+  // sigma_y(phi), K(phi) per F_A, for reference (the diagram recomputes them identically).
+  j["phi_dependence"] = json::array();
+  std::vector<double> attractions;
+  for (const auto& hb : report.herschel_bulkley) {
+    bool seen = false;
+    for (double a : attractions) seen = seen || std::abs(a - hb.F_A) < 1e-9;
+    if (!seen) attractions.push_back(hb.F_A);
+  }
+  if (report.frictional) {
+    for (double a : attractions) {
+      const AttractionModel m = build_attraction_model(report, a, report.options.interpolation);
+      j["phi_dependence"].push_back(
+          {{"F_A", a}, {"sigma_y", law_to_json(m.sigma_y)}, {"K", law_to_json(m.K)}});
+    }
+  }
+  return j;
+}
+
+FitReport fit_report_from_json(const json& j) {
+  FitReport report;
+  if (j.contains("options")) {
+    const json& o = j.at("options");
+    if (o.contains("f_form")) report.options.f_form = friction_form_from_string(o.at("f_form"));
+    if (o.contains("free_n")) report.options.free_n = o.at("free_n").get<bool>();
+    if (o.contains("n")) report.options.n = o.at("n").get<double>();
+    if (o.contains("interpolation")) {
+      report.options.interpolation = phi_interpolation_from_string(o.at("interpolation"));
+    }
+  }
+  const json& fr = member(j, "frictional", "");
+  if (!fr.is_null()) {
+    FrictionalFit fit;
+    fit.phi_J0 = param(fr, "phi_J_0", "frictional.");
+    fit.phi_Jmu = param(fr, "phi_J_mu", "frictional.");
+    fit.alpha0 = param(fr, "alpha_0", "frictional.");
+    fit.alpha_mu = param(fr, "alpha_mu", "frictional.");
+    const json& f = member(fr, "f", "frictional.");
+    fit.f.form = friction_form_from_string(member(f, "form", "frictional.f.").get<std::string>());
+    fit.f.sigma_star = param(f, "sigma_star", "frictional.f.");
+    if (fit.f.form == FrictionForm::stretched) fit.f.beta = param(f, "beta", "frictional.f.");
+    fit.model().validate();
+    report.frictional = fit;
+  }
+  const json& list = member(j, "herschel_bulkley", "");
+  if (!list.is_array()) throw std::runtime_error("fit.json: 'herschel_bulkley' must be an array");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string where = fmt::format("herschel_bulkley[{}].", i);
+    HerschelBulkleyFit hb;
+    hb.phi = number(list[i], "phi", where);
+    hb.F_A = number(list[i], "F_A", where);
+    hb.sigma_y = param(list[i], "sigma_y", where);
+    hb.K = param(list[i], "K", where);
+    hb.n.value = number(list[i], "n", where);
+    hb.model().validate();
+    report.herschel_bulkley.push_back(hb);
+  }
+  return report;
+}
+
+}  // namespace jamflow::model

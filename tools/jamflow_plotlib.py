@@ -1,0 +1,84 @@
+"""Shared helpers of the jamflow plot tools (tools/plot_*.py): CSV reading and figure output.
+
+Matplotlib runs with the Agg backend, so the tools need no display. Call them with
+/usr/bin/python3 (Debian's, which has numpy, matplotlib and h5py).
+"""
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
+import numpy as np  # noqa: E402
+
+STRING_COLUMNS = {"state", "run_dir", "source", "class"}
+
+
+def fail(message):
+    """One-line error and exit status 1."""
+    print(f"{os.path.basename(sys.argv[0])}: {message}", file=sys.stderr)
+    sys.exit(1)
+
+
+def read_csv(path, required=()):
+    """Reads a CSV with a header into a dict of numpy arrays (strings for STRING_COLUMNS)."""
+    if not os.path.isfile(path):
+        fail(f"cannot open '{path}'")
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+        columns = {}
+        names = rows[0].keys() if rows else []
+    for name in names:
+        values = [row[name] for row in rows]
+        if name in STRING_COLUMNS:
+            columns[name] = np.array(values, dtype=object)
+        else:
+            columns[name] = np.array([float(v) if v not in ("", "nan") else math.nan for v in values])
+    for name in required:
+        if name not in columns:
+            fail(f"'{path}': required column '{name}' missing")
+    return columns
+
+
+def read_json(path):
+    if not os.path.isfile(path):
+        fail(f"cannot open '{path}'")
+    with open(path) as handle:
+        return json.load(handle)
+
+
+def select(columns, mask):
+    return {name: values[mask] for name, values in columns.items()}
+
+
+def near(values, target, tol=1e-9):
+    return np.abs(values - target) < tol
+
+
+def scaled_stress(stress, attraction):
+    """sigma_hat = (sigma/sigma0)/(1 + F_A)   (PRL: sigma0^RA = (F_A + F_R(0))/(6 pi a^2))."""
+    return stress / (1.0 + attraction)
+
+
+def groups(columns, keys=("phi", "F_A")):
+    """Distinct value tuples of the key columns, sorted."""
+    tuples = sorted({tuple(float(columns[k][i]) for k in keys) for i in range(len(columns[keys[0]]))})
+    return tuples
+
+
+def save(fig, path):
+    directory = os.path.dirname(os.path.abspath(path))
+    os.makedirs(directory, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    print(f"wrote {path}")
+
+
+def new_figure(ncols=1, width=5.0, height=4.0):
+    fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, height))
+    return fig, axes
