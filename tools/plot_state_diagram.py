@@ -56,7 +56,7 @@ def main():
     for key, name in (("phi_J_mu", r"$\phi_J^\mu$"), ("phi_y_m", r"$\phi_y^m$"), ("phi_J_0", r"$\phi_J^0$")):
         if info.get(key):
             ax.axvline(info[key], ls="-.", color="k", lw=0.8)
-            ax.text(info[key], s_hi, name, fontsize=8, ha="center", va="bottom")
+            ax.text(info[key], 0.97, name, fontsize=8, ha="right", va="top", transform=ax.get_xaxis_transform())
     if info.get("phi_C"):
         ax.axvline(info["phi_C"], ls=":", color="tab:red", lw=0.8)
     if os.path.isfile(path("points.csv")):
