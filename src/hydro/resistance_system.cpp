@@ -285,6 +285,9 @@ void ResistanceSystem::end_assembly() {
   if (!assembling_) throw std::logic_error("ResistanceSystem::end_assembly: call begin_assembly first");
   JF_PETSC(MatAssemblyBegin(matrix_, MAT_FINAL_ASSEMBLY));
   JF_PETSC(MatAssemblyEnd(matrix_, MAT_FINAL_ASSEMBLY));
+  // Tells the KSP that the operator changed, so the next solve refactors the preconditioner
+  // (same nonzero pattern: numeric setup only).
+  JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
   assembling_ = false;
   assembled_ = true;
 }

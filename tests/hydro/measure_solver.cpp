@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -118,7 +119,7 @@ int main(int argc, char** argv) {
         {"cholesky mumps, aij", "-mat_type aij -pc_type cholesky -pc_factor_mat_solver_type mumps", false},
         {"cholesky cholmod, aij", "-mat_type aij -pc_type cholesky -pc_factor_mat_solver_type cholmod", true},
     };
-    if (rank == 0) std::printf("| PC (matrix) | its | assembly ms | setup+solve ms (min) | mean |\n|---|---|---|---|---|\n");
+    if (rank == 0) std::printf("| PC (matrix) | its | assembly ms (wall) | setup+solve ms (cpu) | setup+solve ms (wall) |\n|---|---|---|---|---|\n");
     int index = 0;
     for (const auto& cfg : configs) {
       if (cfg.serial_only && size > 1) continue;
@@ -129,7 +130,7 @@ int main(int argc, char** argv) {
         if (pos == 0 || o[pos - 1] == ' ') { o.insert(pos + 1, prefix); pos += prefix.size(); }
       PetscOptionsInsertString(nullptr, o.c_str());
       ResistanceSystem rs(PETSC_COMM_WORLD, prefix);
-      Timing assembly, solve;
+      Timing assembly, solve, wall;
       PetscInt its = 0;
       for (int step = 0; step < reps + 1; ++step) {
         const auto sys = perturbed(base, step);
@@ -140,22 +141,30 @@ int main(int argc, char** argv) {
         auto b = rhs(lo, hi, 0.0, step);
         std::vector<double> x(b.size());
         rs.clear_warm_starts();
+        // CPU time (toolchain.md: on the loaded machine CPU time is the quiet-machine figure).
+        // The solve includes the numeric PC setup / refactorisation after the new assembly.
+        std::clock_t c1 = std::clock();
         auto st = rs.solve(b.data(), x.data(), 0);
-        if (step > 0) { assembly.add(t_asm); solve.add(st.seconds); }  // step 0: symbolic setup
+        std::clock_t c2 = std::clock();
+        if (step > 0) {  // step 0 includes the symbolic setup
+          assembly.add(t_asm);
+          solve.add(double(c2 - c1) / CLOCKS_PER_SEC);
+          wall.add(st.seconds);
+        }
         its = st.iterations;
       }
       if (rank == 0)
-        std::printf("| %s | %d | %.2f | %.2f | %.2f |\n", cfg.name, int(its), 1e3 * assembly.best, 1e3 * solve.best,
-                    1e3 * solve.mean());
+        std::printf("| %s | %d | %.2f | %.2f | %.2f |\n", cfg.name, int(its), 1e3 * assembly.best,
+                    1e3 * solve.best, 1e3 * wall.best);
     }
 
     // 2. Two right-hand sides (slot 0 rate-proportional, slot 1 rate-independent), default PC.
     if (rank == 0)
-      std::printf("\n| two-rhs method | start | its (rhs0, rhs1) | seconds for both (min) | mean |\n|---|---|---|---|---|\n");
+      std::printf("\n| two-rhs method | start | its (rhs0, rhs1) | both, cpu min | both, cpu mean | both, wall min |\n|---|---|---|---|---|---|\n");
     for (bool warm : {false, true}) {
       for (auto method : {MultiRhsMethod::kSequentialSolves, MultiRhsMethod::kKspMatSolve}) {
         ResistanceSystem rs(PETSC_COMM_WORLD);
-        Timing both;
+        Timing both, both_cpu;
         PetscInt its0 = 0, its1 = 0;
         for (int step = 0; step < reps + 1; ++step) {
           testing::assemble(rs, perturbed(base, step), PETSC_COMM_WORLD, step == 0);
@@ -164,16 +173,18 @@ int main(int argc, char** argv) {
           if (!warm) rs.clear_warm_starts();
           MPI_Barrier(PETSC_COMM_WORLD);
           const double t0 = MPI_Wtime();
+          const std::clock_t c0 = std::clock();
           auto st = rs.solve_many({b0.data(), b1.data()}, {x0.data(), x1.data()}, {0, 1}, method);
           const double t = MPI_Wtime() - t0;
-          if (step > 0) both.add(t);
+          const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+          if (step > 0) { both.add(t); both_cpu.add(cpu); }
           its0 = st[0].iterations;
           its1 = st[1].iterations;
         }
         if (rank == 0)
-          std::printf("| %s | %s | %d, %d | %.2f ms | %.2f ms |\n",
+          std::printf("| %s | %s | %d, %d | %.2f ms | %.2f ms | %.2f ms |\n",
                       method == MultiRhsMethod::kKspMatSolve ? "KSPMatSolve (MATDENSE)" : "two KSPSolve",
-                      warm ? "warm" : "cold", int(its0), int(its1), 1e3 * both.best, 1e3 * both.mean());
+                      warm ? "warm" : "cold", int(its0), int(its1), 1e3 * both_cpu.best, 1e3 * both_cpu.mean(), 1e3 * both.best);
       }
     }
   }

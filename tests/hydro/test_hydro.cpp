@@ -315,6 +315,23 @@ TEST(ResistanceSystem, WarmStartReducesIterations) {
   EXPECT_LT(relative_difference(y1, x_cold), 1e-8);
 }
 
+TEST(ResistanceSystem, ReassemblyRefreshesThePreconditioner) {
+  // Same structure, very different values: a stale ICC factor of the soft matrix would need many
+  // more iterations than a fresh solver on the stiff matrix (toolchain.md: none/jacobi 40 -> 170+).
+  const auto soft = make_synthetic(300, 1.0, 2, 0);
+  const auto stiff = make_synthetic(300, 1.0, 2, 60);
+  const auto b = local_rhs(soft);
+  std::vector<double> x(b.size());
+  ResistanceSystem reused(PETSC_COMM_WORLD), fresh(PETSC_COMM_WORLD);
+  assemble(reused, soft, PETSC_COMM_WORLD);
+  reused.solve(b.data(), x.data(), 0);
+  assemble(reused, stiff, PETSC_COMM_WORLD, false);
+  const auto after = reused.solve(b.data(), x.data(), 1);
+  assemble(fresh, stiff, PETSC_COMM_WORLD);
+  const auto reference = fresh.solve(b.data(), x.data(), 1);
+  EXPECT_EQ(after.iterations, reference.iterations);
+}
+
 TEST(ResistanceSystem, ZeroRightHandSideGivesZero) {
   const auto sys = make_synthetic(30, 1.0);
   ResistanceSystem rs(PETSC_COMM_WORLD);
