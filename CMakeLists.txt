@@ -29,7 +29,7 @@ if(NOT JAMFLOW_GIT_VERSION)
 endif()
 
 # Modules, listed from the bottom of the dependency graph to the top (docs/architecture.md).
-set(JAMFLOW_MODULES geometry config particles parallel neighbour interactions hydro stress
+set(JAMFLOW_MODULES geometry config particles parallel neighbour interactions pairs hydro stress
                     io dynamics model simulation campaign cli)
 foreach(module IN LISTS JAMFLOW_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)

@@ -1,0 +1,69 @@
+#include "jamflow/dynamics/domain.hpp"
+
+#include <mpi.h>
+
+#include "jamflow/parallel/migration.hpp"
+
+namespace jamflow::dynamics {
+
+Domain::Domain(MPI_Comm comm, const Box& box, double max_pair_range, double skin, double repartition_threshold)
+    // Columns about one small diameter wide: fine enough to balance any rank count up to
+    // about (L/2)^2 ranks, coarse enough that the column graph stays small for METIS.
+    : comm_(comm), decomposition_(comm, box, 2.0), list_(max_pair_range, skin),
+      repartition_threshold_(repartition_threshold) {
+  list_.check_box(box);
+}
+
+void Domain::distribute(const Configuration& config, ParticleStore& store) {
+  std::vector<int> counts(decomposition_.grid().count(), 0);
+  if (decomposition_.rank() == 0)
+    for (const Vec3& x : config.position) ++counts[decomposition_.grid().column_of(x)];
+  decomposition_.partition(counts);
+  store.clear();
+  for (std::size_t k = 0; k < config.size(); ++k)
+    if (decomposition_.owner_of(config.position[k]) == decomposition_.rank())
+      store.push_back(static_cast<GlobalId>(k), config.radius[k], config.position[k]);
+  store.n_owned = store.size();
+}
+
+RebuildReport Domain::rebuild(const LeesEdwards& le, ParticleStore& store, ContactBook& contacts,
+                              const neighbour::PairRange& range, bool force_repartition) {
+  RebuildReport rep;
+  double t0 = MPI_Wtime();
+  auto moved = parallel::migrate(decomposition_, store);
+  contacts.follow_migration(comm_, moved, store);
+  rep.imbalance = parallel::load_imbalance(comm_, static_cast<double>(store.n_owned));
+  if (force_repartition || rep.imbalance > repartition_threshold_) {
+    decomposition_.partition(decomposition_.count_per_column(store.position, store.n_owned));
+    moved = parallel::migrate(decomposition_, store);
+    contacts.follow_migration(comm_, moved, store);
+    rep.repartitioned = true;
+    rep.imbalance = parallel::load_imbalance(comm_, static_cast<double>(store.n_owned));
+  }
+  halo_ = parallel::HaloPlan::build(decomposition_, store, list_.list_range());
+  double t1 = MPI_Wtime();
+  rep.seconds_halo = t1 - t0;
+  // Block numbering: owned particles (gid order) get consecutive indices after lower ranks.
+  long long n_local = static_cast<long long>(store.n_owned), offset = 0, total = 0;
+  MPI_Exscan(&n_local, &offset, 1, MPI_LONG_LONG, MPI_SUM, comm_);
+  if (decomposition_.rank() == 0) offset = 0;
+  MPI_Allreduce(&n_local, &total, 1, MPI_LONG_LONG, MPI_SUM, comm_);
+  first_block_ = offset;
+  n_global_ = total;
+  block_index_.assign(store.size(), -1);
+  for (std::size_t i = 0; i < store.n_owned; ++i) block_index_[i] = offset + static_cast<std::int64_t>(i);
+  halo_.forward(block_index_);
+  list_.build(le, store, range);
+  rep.seconds_neighbour = MPI_Wtime() - t1;
+  tracker_.reset(store.n_owned);
+  rep.ghosts = store.n_ghost();
+  rep.pairs = list_.pairs().size();
+  ++generation_;
+  return rep;
+}
+
+bool Domain::needs_rebuild() const {
+  return list_.needs_rebuild(tracker_.global_max_displacement(comm_), tracker_.abs_strain());
+}
+
+}  // namespace jamflow::dynamics

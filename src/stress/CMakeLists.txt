@@ -1,0 +1,1 @@
+jamflow_add_module(NAME stress SOURCES stress.cpp DEPS jamflow::pairs MPI::MPI_CXX)

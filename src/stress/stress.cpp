@@ -1,0 +1,114 @@
+#include "jamflow/stress/stress.hpp"
+
+#include <cmath>
+
+namespace jamflow::stress {
+
+namespace {
+using interactions::StressSplit;
+
+void add_split(SymTensor& acc, const pairs::PairState& p, std::size_t n_owned, const SymTensor& s, StressSplit f) {
+  if (p.i < n_owned) acc += f.i * s;
+  if (p.j < n_owned) acc += f.j * s;
+}
+void add_pair_stresslet(SymTensor& acc, const pairs::PairState& p, std::size_t n_owned,
+                        const interactions::PairStresslet& s) {
+  if (p.i < n_owned) acc += s.si;
+  if (p.j < n_owned) acc += s.sj;
+}
+}  // namespace
+
+VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                               const std::vector<Vec3>& u, const std::vector<Vec3>& w, double affine_rate,
+                               const pairs::InteractionModel& m) {
+  VelocityStress out;
+  const Vec3 omega_inf = LeesEdwards::affine_angular_velocity(affine_rate);
+  for (const auto& p : ps) {
+    if (p.lubricated) {
+      add_pair_stresslet(out.lubrication, p, s.n_owned,
+                         interactions::velocity_stresslet(p.coef, p.n, u[p.i], w[p.i], u[p.j], w[p.j],
+                                                          m.lubrication, m.rotational));
+    } else if (p.contact) {
+      // Dashpot force on i from the full relative motion (non-affine + affine), method 3.3/7.
+      const Vec3 du_aff = LeesEdwards::affine_relative_velocity(p.r, affine_rate);
+      const auto f = interactions::resistive_forces(p.blocks, u[p.i], w[p.i] + omega_inf, u[p.j] + du_aff,
+                                                    w[p.j] + omega_inf);
+      add_split(out.dashpot, p, s.n_owned, interactions::pair_force_stress(p.r, f.fi),
+                interactions::contact_stress_split(s.radius[p.i], s.radius[p.j]));
+    }
+  }
+  return out;
+}
+
+SymTensor strain_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                        const pairs::InteractionModel& m) {
+  SymTensor acc;
+  const SymTensor e = pairs::unit_strain_rate();
+  for (const auto& p : ps)
+    if (p.lubricated) add_pair_stresslet(acc, p, s.n_owned, interactions::strain_stresslet(p.coef, p.n, e, m.lubrication));
+  return acc;
+}
+
+SymTensor spring_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                        const pairs::ContactBook& contacts, const pairs::InteractionModel& m) {
+  SymTensor acc;
+  for (const auto& p : ps) {
+    if (!p.contact) continue;
+    const auto* h = contacts.find({s.gid[p.i], s.gid[p.j]});
+    const auto f = interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
+    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, f.fi),
+              interactions::contact_stress_split(s.radius[p.i], s.radius[p.j]));
+  }
+  return acc;
+}
+
+SymTensor repulsion_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                           const pairs::InteractionModel& m) {
+  SymTensor acc;
+  if (!m.repulsion) return acc;
+  for (const auto& p : ps) {
+    if (!(p.conservative && p.dist < m.lubrication_range(s.radius[p.i], s.radius[p.j]))) continue;
+    const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
+    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, fi), interactions::central_force_stress_split());
+  }
+  return acc;
+}
+
+SymTensor attraction_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                            const pairs::InteractionModel& m) {
+  SymTensor acc;
+  if (!m.has_attraction()) return acc;
+  for (const auto& p : ps) {
+    if (!p.conservative) continue;
+    const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
+    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, fi), interactions::central_force_stress_split());
+  }
+  return acc;
+}
+
+SymTensor solvent_stress_times_volume(double volume) {
+  // 2 eta0 E with eta0 = 1/(6 pi) in internal units (resistances per 6 pi eta0).
+  return (2.0 * volume / (6.0 * M_PI)) * pairs::unit_strain_rate();
+}
+
+std::vector<SymTensor> finish(MPI_Comm comm, const std::vector<SymTensor>& local, double volume) {
+  std::vector<double> buf, out(6 * local.size());
+  for (const auto& t : local)
+    for (double v : t.as_array()) buf.push_back(v);
+  MPI_Allreduce(buf.data(), out.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_SUM, comm);
+  // sigma/sigma0 = 6 pi sigma[F0/a^2]  (docs/conventions.md)
+  const double scale = 6.0 * M_PI / volume;
+  std::vector<SymTensor> res(local.size());
+  for (std::size_t k = 0; k < local.size(); ++k) {
+    const double* v = out.data() + 6 * k;
+    res[k] = SymTensor{v[0], v[1], v[2], v[3], v[4], v[5]};
+    res[k] *= scale;
+  }
+  return res;
+}
+
+SymTensor finish(MPI_Comm comm, const SymTensor& local, double volume) {
+  return finish(comm, std::vector<SymTensor>{local}, volume)[0];
+}
+
+}  // namespace jamflow::stress
