@@ -14,11 +14,15 @@ Domain::Domain(MPI_Comm comm, const Box& box, double max_pair_range, double skin
   list_.check_box(box);
 }
 
-void Domain::distribute(const Configuration& config, ParticleStore& store) {
-  std::vector<int> counts(decomposition_.grid().count(), 0);
-  if (decomposition_.rank() == 0)
-    for (const Vec3& x : config.position) ++counts[decomposition_.grid().column_of(x)];
-  decomposition_.partition(counts);
+void Domain::distribute(const Configuration& config, ParticleStore& store, const std::vector<int>& owners) {
+  if (!owners.empty()) {
+    decomposition_.assign_owners(owners);
+  } else {
+    std::vector<int> counts(decomposition_.grid().count(), 0);
+    if (decomposition_.rank() == 0)
+      for (const Vec3& x : config.position) ++counts[decomposition_.grid().column_of(x)];
+    decomposition_.partition(counts);
+  }
   store.clear();
   for (std::size_t k = 0; k < config.size(); ++k)
     if (decomposition_.owner_of(config.position[k]) == decomposition_.rank())
@@ -27,13 +31,14 @@ void Domain::distribute(const Configuration& config, ParticleStore& store) {
 }
 
 RebuildReport Domain::rebuild(const LeesEdwards& le, ParticleStore& store, ContactBook& contacts,
-                              const neighbour::PairRange& range, bool force_repartition) {
+                              const neighbour::PairRange& range, Repartition policy) {
   RebuildReport rep;
   double t0 = MPI_Wtime();
   auto moved = parallel::migrate(decomposition_, store);
   contacts.follow_migration(comm_, moved, store);
   rep.imbalance = parallel::load_imbalance(comm_, static_cast<double>(store.n_owned));
-  if (force_repartition || rep.imbalance > repartition_threshold_) {
+  if (policy == Repartition::always ||
+      (policy == Repartition::on_imbalance && rep.imbalance > repartition_threshold_)) {
     decomposition_.partition(decomposition_.count_per_column(store.position, store.n_owned));
     moved = parallel::migrate(decomposition_, store);
     contacts.follow_migration(comm_, moved, store);

@@ -15,6 +15,10 @@
 namespace jamflow::dynamics {
 using pairs::ContactBook;
 
+/// When a rebuild may repartition: on imbalance (normal), always, or never (restart,
+/// where the checkpointed owner table must be kept for a bitwise-identical continuation).
+enum class Repartition { on_imbalance, always, never };
+
 struct RebuildReport {
   bool repartitioned = false;
   double imbalance = 1.0;      ///< max/mean owned particles after the rebuild
@@ -28,14 +32,15 @@ class Domain {
   Domain(MPI_Comm comm, const Box& box, double max_pair_range, double skin, double repartition_threshold);
 
   /// Collective: take this rank's share of a global configuration (every rank passes the
-  /// same one) after partitioning the columns by its particle counts.
-  void distribute(const Configuration& config, ParticleStore& store);
+  /// same one) after partitioning the columns by its particle counts, or with the given
+  /// owner table (restart on the same rank count).
+  void distribute(const Configuration& config, ParticleStore& store, const std::vector<int>& owners = {});
 
   /// Collective: migrate owned particles (and their contact histories), repartition when
   /// the imbalance exceeds the threshold (or `force_repartition`), rebuild ghosts, pair
   /// list and block numbering, and reset the displacement tracker.
   RebuildReport rebuild(const LeesEdwards& le, ParticleStore& store, ContactBook& contacts,
-                        const neighbour::PairRange& range, bool force_repartition = false);
+                        const neighbour::PairRange& range, Repartition policy = Repartition::on_imbalance);
 
   /// Forward owned state (positions, velocities) to the ghosts.
   void forward_state(ParticleStore& store) const { halo_.forward_state(store); }

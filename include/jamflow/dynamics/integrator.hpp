@@ -1,0 +1,95 @@
+#pragma once
+// Time integration of the inertialess dynamics (method 5.3-5.4): explicit Euler or the
+// predictor-corrector (Heun) scheme, adaptive step dt = disp_max / max(non-affine speed,
+// contact sliding speed), dt <= disp_max / |rate|, strain and Lees-Edwards shift advanced
+// consistently with the particle displacements.
+#include <mpi.h>
+
+#include <stdexcept>
+#include <vector>
+
+#include "jamflow/config/scene.hpp"
+#include "jamflow/dynamics/domain.hpp"
+#include "jamflow/dynamics/velocity_solver.hpp"
+
+namespace jamflow::dynamics {
+
+/// The evolving physical state (plain data; everything else is derived from it).
+struct SimulationState {
+  ParticleStore particles;
+  LeesEdwards le{Box{1, 1, 1}};
+  pairs::ContactBook contacts;
+  double time = 0.0;
+  long long step = 0;
+};
+
+struct StepSettings {
+  config::IntegratorMethod method = config::IntegratorMethod::heun;
+  double disp_max = 1e-3;
+  double max_dt = 1.0;
+  double overlap_limit = 0.3;  ///< a; a larger overlap stops the run (blow-up)
+};
+
+/// Instantaneous observables of a configuration, reduced over ranks.
+struct Observables {
+  double max_overlap = 0.0;       ///< a, largest a_i + a_j - r over contacts
+  double min_gap = 0.0;           ///< smallest reduced gap over listed pairs
+  double contacts_per_particle = 0.0;  ///< 2 N_c / N
+  double frictional_fraction = 0.0;    ///< (sticking + sliding) / contacts
+};
+
+struct StepReport {
+  double dt = 0.0;
+  double rate_start = 0.0;  ///< rate at the start of the step (the output rate)
+  double d_strain = 0.0;
+  int cg_iterations = 0;
+  double shear_stress_start = 0.0;  ///< sigma_xy of the start configuration
+  bool rebuilt = false;
+  double max_overlap = 0.0;  ///< a, largest overlap after the step (global)
+  double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0, seconds_pairs = 0.0,
+         seconds_rebuild = 0.0;
+};
+
+/// Thrown when a run cannot continue (NaN, overlap blow-up, solver failure upstream).
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Integrator {
+ public:
+  Integrator(Domain& domain, VelocitySolver& solver, pairs::InteractionModel& model, StepSettings settings);
+
+  /// Collective: rebuild ownership, ghosts, pairs and the matrix structure.
+  RebuildReport rebuild(SimulationState& state, Repartition policy = Repartition::on_imbalance);
+  /// Start contacts for every touching pair of the current configuration (t = 0).
+  void initialise_contacts(SimulationState& state);
+
+  /// One step. `max_d_strain` > 0 caps the predicted strain increment (to hit output
+  /// points); `breakdown`, if given, receives the stress of the start configuration.
+  StepReport step(SimulationState& state, const ShearDrive& drive, double max_d_strain,
+                  stress::StressBreakdown* breakdown = nullptr);
+
+  /// Velocities (and, if asked, the stress breakdown) of the current configuration
+  /// without moving it: the output evaluation.
+  Motion evaluate(const SimulationState& state, const ShearDrive& drive, stress::StressBreakdown* breakdown);
+
+  /// Observables of the current configuration (collective).
+  Observables observe(const SimulationState& state) const;
+
+  const pairs::InteractionModel& model() const { return model_; }
+
+ private:
+  Domain& domain_;
+  VelocitySolver& solver_;
+  pairs::InteractionModel& model_;
+  StepSettings settings_;
+  std::vector<char> in_matrix_;
+
+  std::vector<pairs::PairState> pair_states(const SimulationState& state) const;
+  double check_overlaps(const std::vector<pairs::PairState>& p) const;
+  double choose_dt(const SimulationState& state, const Motion& m, const std::vector<pairs::PairState>& p,
+                   const std::vector<Vec3>& v_surface, double max_d_strain) const;
+};
+
+}  // namespace jamflow::dynamics

@@ -1,0 +1,40 @@
+#pragma once
+// Checkpoints: everything needed to continue a run as if it had not stopped (positions,
+// contact history, strain/shift, time, step, stiffness, output clocks, flow-state window,
+// and the column owner table), in one HDF5 file written atomically (tmp + rename).
+#include <mpi.h>
+
+#include <string>
+#include <vector>
+
+#include "jamflow/dynamics/integrator.hpp"
+
+namespace jamflow::simulation {
+
+struct Clocks {
+  double next_output = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;
+  long long snapshot_index = 0;
+};
+
+struct Checkpoint {
+  Configuration configuration;                 ///< positions by gid, box, strain
+  std::vector<pairs::ContactRecord> contacts;  ///< every contact once
+  std::vector<int> owners;                     ///< column owner table
+  int ranks = 1;
+  double time = 0.0, kn = 0.0;
+  long long step = 0;
+  Clocks clocks;
+  std::vector<double> flow_state;              ///< FlowStateDetector::serialise()
+};
+
+/// Collective.
+void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& state,
+                      const parallel::ColumnDecomposition& decomposition, double kn, const Clocks& clocks,
+                      const std::vector<double>& flow_state);
+/// Collective; every rank gets the whole checkpoint.
+Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path);
+
+/// Collective: the whole configuration (positions by gid) on every rank.
+Configuration gather_configuration(MPI_Comm comm, const ParticleStore& store, const LeesEdwards& le);
+
+}  // namespace jamflow::simulation

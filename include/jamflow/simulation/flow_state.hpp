@@ -1,0 +1,48 @@
+#pragma once
+// Flow-state detection that always terminates (docs/flow-states.md): a run is `flowing`
+// when it completes its strain; it is arrested when, after at least `rest_time`, the
+// strain gained over the last `rest_time` is below `rest_strain` and the rate is below
+// `rest_rate_fraction` of the rate at the start. An arrested run is `shear_jammed` when
+// the imposed stress is at least `jam_stress` and most contacts are frictional (a
+// frictional network carries the load), else `unyielded`.
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace jamflow::simulation {
+
+enum class FlowState { flowing, unyielded, shear_jammed };
+std::string to_string(FlowState s);
+
+struct FlowStateCriteria {
+  double rest_rate_fraction = 0.01;
+  double rest_strain = 0.01;
+  double rest_time = 50.0;
+  double jam_stress = 10.0;
+  double frictional_network_fraction = 0.5;
+};
+
+class FlowStateDetector {
+ public:
+  FlowStateDetector(FlowStateCriteria criteria, double imposed_stress);
+
+  /// Record the state after a step. `initial_rate` is fixed by the first call.
+  void record(double time, double strain, double rate);
+  /// The arrest verdict, if any, given the current frictional fraction of contacts.
+  std::optional<FlowState> arrested(double frictional_fraction) const;
+
+  /// Samples (time, strain) kept for the window, and the initial rate: checkpointed.
+  std::vector<double> serialise() const;
+  void restore(const std::vector<double>& data);
+
+ private:
+  FlowStateCriteria c_;
+  double stress_;
+  double initial_rate_ = 0.0;
+  bool have_initial_ = false;
+  double last_rate_ = 0.0;
+  std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= rest_time/20
+};
+
+}  // namespace jamflow::simulation

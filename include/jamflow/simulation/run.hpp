@@ -1,0 +1,30 @@
+#pragma once
+// One simulation run from a scene to its outputs (docs/output-formats.md): the wiring of
+// configuration, domain, solver, integrator, statistics, flow-state detection, checkpoints
+// and files. Holds no physics of its own.
+#include <mpi.h>
+
+#include <string>
+
+#include "jamflow/config/scene.hpp"
+
+namespace jamflow::simulation {
+
+/// Exit codes of `jamflow run` (docs/cli.md).
+enum ExitCode : int { kFinished = 0, kBadInput = 2, kFailed = 3, kWallLimit = 4 };
+
+struct RunOptions {
+  std::string out_dir = "out";
+  bool quiet = false;
+  std::string version = "unknown";
+  std::string petsc_prefix = "jamflow_";
+};
+
+/// Collective. Runs the scene into options.out_dir. Returns an ExitCode; diagnoses on
+/// rank 0's stderr.
+int run_scene(MPI_Comm comm, const config::Scene& scene, const RunOptions& options);
+
+/// Collective. Continues the run in `dir` from dir/checkpoint.h5 (scene in dir/scene.toml).
+int restart_run(MPI_Comm comm, const std::string& dir, const RunOptions& options);
+
+}  // namespace jamflow::simulation

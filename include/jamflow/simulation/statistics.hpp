@@ -1,0 +1,41 @@
+#pragma once
+// The rheology time series (one row per output interval) and its steady-state average:
+// the transient is discarded, the rest is cut into blocks, and each quantity's error bar
+// is the standard error of its block means (docs/statistics.md).
+#include <string>
+#include <vector>
+
+namespace jamflow::simulation {
+
+struct RheologyRow {
+  double strain = 0, time = 0, rate = 0, stress = 0, eta_r = 0;
+  double eta_hydrodynamic = 0, eta_contact = 0, eta_repulsion = 0, eta_attraction = 0;
+  double N1 = 0, N2 = 0, pressure = 0;
+  double contacts_per_particle = 0, frictional_fraction = 0, min_gap = 0, max_overlap = 0;
+  double dt = 0, cg_iterations = 0, kn = 0;
+};
+
+std::vector<std::string> rheology_header();
+std::vector<double> to_values(const RheologyRow& r);
+RheologyRow from_values(const std::vector<double>& v);
+RheologyRow from_cells(const std::vector<std::string>& cells);
+
+struct Estimate {
+  double mean = 0.0, stderr = 0.0;
+};
+
+struct SteadyState {
+  Estimate rate, eta_r, N1, N2, pressure;
+  Estimate eta_hydrodynamic, eta_contact, eta_repulsion, eta_attraction;
+  Estimate contacts_per_particle, frictional_fraction, max_overlap;
+  int rows_used = 0, blocks = 0;
+  double strain_from = 0.0, strain_to = 0.0;
+};
+
+/// Average rows after the first `transient` fraction of the strain range, with `blocks`
+/// blocks (fewer if there are not 2 rows per block). Per block the rate is the time
+/// average Delta strain / Delta time, and each viscosity is the block's mean stress over
+/// that rate, so that eta_r = sigma/<rate> in stress control.
+SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient, int blocks);
+
+}  // namespace jamflow::simulation

@@ -1,0 +1,179 @@
+// jamflow command line: the only place that knows about argv, exit codes and PETSc's
+// global initialisation. Every subcommand is a thin adapter onto a library function.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+#include <mpi.h>
+#include <petscsys.h>
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "jamflow/config/scene.hpp"
+#include "jamflow/interactions/force_profile.hpp"
+#include "jamflow/model/commands.hpp"
+#include "jamflow/simulation/run.hpp"
+
+#ifndef JAMFLOW_VERSION
+#define JAMFLOW_VERSION "unknown"
+#endif
+
+namespace {
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
+  return r;
+}
+
+/// Print a one-line error on rank 0 only (every rank fails identically on bad input).
+void report(const std::string& msg) {
+  if (world_rank() == 0) std::cerr << msg << std::endl;
+}
+
+/// PETSc options: the scene's solver.petsc_options and everything after `--` go into the
+/// global options database unchanged (so -ksp_type, -pc_type, ... pass straight through).
+void insert_petsc_options(const std::vector<std::string>& tokens) {
+  std::string joined;
+  for (const auto& t : tokens) joined += t + " ";
+  if (!joined.empty()) PetscOptionsInsertString(nullptr, joined.c_str());
+}
+
+struct RunArgs {
+  std::string scene, out = "out", restart;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+int run_command(const RunArgs& a, const std::vector<std::string>& petsc_args) {
+  jamflow::simulation::RunOptions o;
+  o.out_dir = a.out;
+  o.quiet = a.quiet;
+  o.version = JAMFLOW_VERSION;
+  o.petsc_prefix = "";
+  try {
+    if (!a.restart.empty()) {
+      const auto scene = jamflow::config::load_scene(a.restart + "/scene.toml");
+      insert_petsc_options(jamflow::config::petsc_options(scene));
+      insert_petsc_options(petsc_args);
+      return jamflow::simulation::restart_run(PETSC_COMM_WORLD, a.restart, o);
+    }
+    if (a.scene.empty()) {
+      report("jamflow run: a scene file is required (or --restart DIR)");
+      return jamflow::simulation::kBadInput;
+    }
+    const auto scene = jamflow::config::load_scene(a.scene, a.sets);
+    insert_petsc_options(jamflow::config::petsc_options(scene));
+    insert_petsc_options(petsc_args);
+    return jamflow::simulation::run_scene(PETSC_COMM_WORLD, scene, o);
+  } catch (const jamflow::config::SceneError& e) {
+    report(e.what());
+    return jamflow::simulation::kBadInput;
+  } catch (const std::invalid_argument& e) {
+    report(std::string("jamflow run: ") + e.what());
+    return jamflow::simulation::kBadInput;
+  } catch (const std::exception& e) {
+    report(std::string("jamflow run: ") + e.what());
+    return jamflow::simulation::kFailed;
+  }
+}
+
+int force_profile_command(double attraction, double debye, double smoothing, double cutoff, double ai, double aj,
+                          const std::string& out) {
+  jamflow::interactions::AttractionParams p;
+  p.contact_force = attraction;
+  p.smoothing = smoothing;
+  p.cutoff = cutoff;
+  const auto rows = jamflow::interactions::tabulate_force_profile(ai, aj, debye, p, 0.0, 0.3, 301);
+  if (world_rank() != 0) return 0;
+  if (out.empty() || out == "-") {
+    jamflow::interactions::write_force_profile_csv(std::cout, rows);
+  } else {
+    std::ofstream f(out);
+    if (!f) throw std::runtime_error("cannot write " + out);
+    jamflow::interactions::write_force_profile_csv(f, rows);
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Split argv at `--`: what follows belongs to PETSc.
+  std::vector<std::string> petsc_args;
+  int cli_argc = argc;
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--") {
+      cli_argc = k;
+      for (int m = k + 1; m < argc; ++m) petsc_args.emplace_back(argv[m]);
+      break;
+    }
+  int petsc_argc = 1;
+  char** petsc_argv = argv;
+  if (PetscInitialize(&petsc_argc, &petsc_argv, nullptr, nullptr) != 0) return 1;
+
+  CLI::App app{"jamflow: stress-controlled lubrication-flow DEM of dense cohesive frictional suspensions"};
+  app.set_version_flag("--version", JAMFLOW_VERSION);
+  app.require_subcommand(1);
+
+  RunArgs run;
+  auto* run_cmd = app.add_subcommand("run", "run one scene (or continue one with --restart)");
+  run_cmd->add_option("scene", run.scene, "scene file (TOML)");
+  run_cmd->add_option("--set", run.sets, "override a scene key: section.key=value (repeatable)");
+  run_cmd->add_option("--out", run.out, "output folder")->capture_default_str();
+  run_cmd->add_option("--restart", run.restart, "continue the run in this folder from its checkpoint");
+  run_cmd->add_flag("--quiet", run.quiet, "no progress output");
+
+  std::string table, out_dir = "fit";
+  jamflow::model::FitOptions fit_opts;
+  auto* fit_cmd = app.add_subcommand("fit", "fit the constitutive model to a flow-curve table");
+  fit_cmd->add_option("table", table, "table CSV (from jamflow collect)")->required();
+  fit_cmd->add_option("--out", out_dir, "output folder")->capture_default_str();
+  fit_cmd->add_flag("--free-n", fit_opts.free_n, "fit the Herschel-Bulkley exponent too");
+
+  std::string fit_json, diagram_out = "diagram";
+  double diagram_attraction = 0.3;
+  jamflow::model::DiagramOptions diagram_opts;
+  auto* diagram_cmd = app.add_subcommand("diagram", "flow-state diagram from a fit");
+  diagram_cmd->add_option("fit", fit_json, "fit.json from jamflow fit")->required();
+  diagram_cmd->add_option("--attraction", diagram_attraction, "F_A of the diagram")->capture_default_str();
+  diagram_cmd->add_option("--out", diagram_out, "output folder")->capture_default_str();
+  diagram_cmd->add_option("--table", diagram_opts.table_csv, "simulated points to classify");
+
+  std::vector<std::string> run_dirs;
+  auto* collect_cmd = app.add_subcommand("collect", "turn run folders (summary.json) into a flow-curve table");
+  collect_cmd->add_option("runs", run_dirs, "run folders")->required();
+
+  double fp_attraction = 0.3, fp_debye = 0.02, fp_smoothing = 0.1, fp_cutoff = 1.0, fp_ai = 1.0, fp_aj = 1.0;
+  std::string fp_out;
+  auto* fp_cmd = app.add_subcommand("force-profile", "tabulate the conservative force profile (Fig. S1)");
+  fp_cmd->add_option("--attraction", fp_attraction, "F_A")->capture_default_str();
+  fp_cmd->add_option("--debye-length", fp_debye, "lambda/a")->capture_default_str();
+  fp_cmd->add_option("--smoothing", fp_smoothing, "H/abar")->capture_default_str();
+  fp_cmd->add_option("--cutoff", fp_cutoff, "attraction cut-off / abar")->capture_default_str();
+  fp_cmd->add_option("--ai", fp_ai, "radius of i")->capture_default_str();
+  fp_cmd->add_option("--aj", fp_aj, "radius of j")->capture_default_str();
+  fp_cmd->add_option("--out", fp_out, "CSV file (default stdout)");
+
+  int code = 0;
+  try {
+    app.parse(cli_argc, argv);
+    if (*run_cmd) code = run_command(run, petsc_args);
+    else if (*fit_cmd) code = world_rank() == 0 ? jamflow::model::fit_command(table, out_dir, fit_opts) : 0;
+    else if (*diagram_cmd)
+      code = world_rank() == 0 ? jamflow::model::diagram_command(fit_json, diagram_attraction, diagram_out, diagram_opts) : 0;
+    else if (*collect_cmd) code = world_rank() == 0 ? jamflow::model::collect_command(run_dirs, std::cout) : 0;
+    else if (*fp_cmd) code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
+  } catch (const CLI::ParseError& e) {
+    if (world_rank() == 0) code = app.exit(e);
+    else code = e.get_exit_code();
+    if (code != 0) code = 2;
+  } catch (const std::exception& e) {
+    report(std::string("jamflow: ") + e.what());
+    code = 1;
+  }
+  MPI_Bcast(&code, 1, MPI_INT, 0, PETSC_COMM_WORLD);
+  PetscFinalize();
+  return code;
+}

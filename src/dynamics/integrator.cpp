@@ -1,0 +1,210 @@
+#include "jamflow/dynamics/integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace jamflow::dynamics {
+
+namespace {
+
+/// Displacement of each owned particle over dt: non-affine plus affine velocity at the
+/// (unwrapped) height y_eff.
+Vec3 displacement(const Vec3& u, double rate, double y_eff, double dt) { return (u + Vec3{rate * y_eff, 0, 0}) * dt; }
+
+void check_finite(const Motion& m, std::size_t n_owned) {
+  for (std::size_t i = 0; i < n_owned; ++i)
+    if (!std::isfinite(m.u[i].x + m.u[i].y + m.u[i].z + m.w[i].x + m.w[i].y + m.w[i].z))
+      throw RunFailure("velocity solve produced NaN/Inf velocities");
+}
+
+std::vector<Vec3> surface_velocities(const std::vector<pairs::PairState>& p, const ParticleStore& s, const Motion& m) {
+  std::vector<Vec3> v(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p[k].contact) v[k] = pairs::contact_surface_velocity(p[k], s, m.u, m.w, m.rate);
+  return v;
+}
+
+}  // namespace
+
+Integrator::Integrator(Domain& d, VelocitySolver& s, pairs::InteractionModel& m, StepSettings st)
+    : domain_(d), solver_(s), model_(m), settings_(st) {}
+
+RebuildReport Integrator::rebuild(SimulationState& st, Repartition policy) {
+  const double t0 = MPI_Wtime();
+  RebuildReport r = domain_.rebuild(st.le, st.particles, st.contacts,
+                                    [this](double a, double b) { return model_.pair_range(a, b); }, policy);
+  in_matrix_ = pairs::matrix_pairs(st.le, st.particles, domain_.pairs(), model_, domain_.list().skin());
+  solver_.set_structure(domain_, st.particles, in_matrix_);
+  r.seconds_neighbour = MPI_Wtime() - t0 - r.seconds_halo;
+  return r;
+}
+
+std::vector<pairs::PairState> Integrator::pair_states(const SimulationState& st) const {
+  return pairs::evaluate_pairs(st.le, st.particles, domain_.pairs(), in_matrix_, model_);
+}
+
+void Integrator::initialise_contacts(SimulationState& st) {
+  const auto p = pair_states(st);
+  const pairs::ContactBook none;
+  pairs::update_contacts(p, st.particles, {}, {}, 0.0, none, st.contacts, model_);
+}
+
+double Integrator::choose_dt(const SimulationState& st, const Motion& m, const std::vector<pairs::PairState>& p,
+                             const std::vector<Vec3>& vs, double max_d_strain) const {
+  double local[2] = {0.0, 0.0}, global[2] = {0.0, 0.0};
+  for (std::size_t i = 0; i < st.particles.n_owned; ++i) local[0] = std::max(local[0], norm(m.u[i]));
+  if (model_.contact.mu > 0.0)
+    for (std::size_t k = 0; k < p.size(); ++k)
+      if (p[k].contact) local[1] = std::max(local[1], norm(vs[k]));
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, domain_.comm());
+  const double speed = std::max(global[0], global[1]);
+  const double rate = std::abs(m.rate);
+  // method 5.4: dt = disp_max / max(|u_na|, |v_slide|); no particle advected by more
+  // than disp_max in strain: dt <= disp_max / |rate|.
+  double dt = speed > 0.0 ? settings_.disp_max / speed : settings_.max_dt;
+  if (rate > 0.0) dt = std::min(dt, settings_.disp_max / rate);
+  dt = std::min(dt, settings_.max_dt);
+  if (max_d_strain > 0.0 && m.rate > 0.0 && m.rate * dt > max_d_strain) dt = max_d_strain / m.rate;
+  return dt;
+}
+
+StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double max_d_strain,
+                            stress::StressBreakdown* breakdown) {
+  StepReport rep;
+  ParticleStore& s = st.particles;
+  const double volume = st.le.box().volume();
+  double tp = MPI_Wtime();
+  const auto p0 = pair_states(st);
+  rep.seconds_pairs += MPI_Wtime() - tp;
+  const Motion m0 = solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
+  check_finite(m0, s.n_owned);
+  rep.rate_start = m0.rate;
+  rep.shear_stress_start = m0.shear_stress;
+  rep.cg_iterations += m0.cg_iterations;
+  rep.seconds_assembly += m0.seconds_assembly;
+  rep.seconds_solve += m0.seconds_solve;
+  rep.seconds_stress += m0.seconds_stress;
+  const std::vector<Vec3> vs0 = surface_velocities(p0, s, m0);
+  const double dt = choose_dt(st, m0, p0, vs0, max_d_strain);
+  rep.dt = dt;
+
+  std::vector<Vec3> n0(p0.size());
+  for (std::size_t k = 0; k < p0.size(); ++k) n0[k] = p0[k].n;
+  const std::vector<Vec3> x0(s.position.begin(), s.position.begin() + static_cast<std::ptrdiff_t>(s.n_owned));
+  const double strain0 = st.le.strain();
+  const pairs::ContactBook c0 = st.contacts;
+
+  // Predictor (or the Euler step): X' = X + U(X) dt.
+  std::vector<Vec3> d0(s.n_owned);
+  for (std::size_t i = 0; i < s.n_owned; ++i) {
+    d0[i] = displacement(m0.u[i], m0.rate, x0[i].y, dt);
+    s.position[i] = x0[i] + d0[i];
+    st.le.wrap(s.position[i]);
+  }
+  st.le.set_strain(strain0 + m0.rate * dt);
+  domain_.forward(s.position);
+  tp = MPI_Wtime();
+  auto p1 = pair_states(st);
+  pairs::update_contacts(p1, s, n0, vs0, dt, c0, st.contacts, model_);
+  rep.seconds_pairs += MPI_Wtime() - tp;
+  double d_strain = m0.rate * dt;
+  std::vector<Vec3> step_displacement = d0;
+  const std::vector<pairs::PairState>* final_pairs = &p1;
+  std::vector<pairs::PairState> p2;
+
+  if (settings_.method == config::IntegratorMethod::heun) {
+    const Motion m1 = solver_.solve(domain_, s, p1, st.contacts, model_, drive, volume, nullptr);
+    check_finite(m1, s.n_owned);
+    rep.cg_iterations += m1.cg_iterations;
+    rep.seconds_assembly += m1.seconds_assembly;
+    rep.seconds_solve += m1.seconds_solve;
+    rep.seconds_stress += m1.seconds_stress;
+    const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
+    // Corrector: X = X0 + (D0 + D1)/2 with the affine velocity of D1 taken at the
+    // unwrapped predicted height, so that wrapping between the stages cannot enter.
+    for (std::size_t i = 0; i < s.n_owned; ++i) {
+      const Vec3 d1 = displacement(m1.u[i], m1.rate, x0[i].y + d0[i].y, dt);
+      step_displacement[i] = 0.5 * (d0[i] + d1);
+      s.position[i] = x0[i] + step_displacement[i];
+      st.le.wrap(s.position[i]);
+    }
+    d_strain = 0.5 * (m0.rate + m1.rate) * dt;
+    st.le.set_strain(strain0 + d_strain);
+    domain_.forward(s.position);
+    tp = MPI_Wtime();
+    p2 = pair_states(st);
+    final_pairs = &p2;
+    std::vector<Vec3> vs_avg(p2.size());
+    for (std::size_t k = 0; k < p2.size(); ++k) vs_avg[k] = 0.5 * (vs0[k] + vs1[k]);
+    pairs::update_contacts(p2, s, n0, vs_avg, dt, c0, st.contacts, model_);
+    rep.seconds_pairs += MPI_Wtime() - tp;
+  }
+  rep.d_strain = d_strain;
+  st.time += dt;
+  ++st.step;
+
+  // Non-affine displacement since the list build bounds how far pairs moved.
+  auto& tracker = domain_.tracker();
+  for (std::size_t i = 0; i < s.n_owned; ++i)
+    tracker.add(i, step_displacement[i] - Vec3{d_strain * x0[i].y, 0.0, 0.0});
+  tracker.add_strain(d_strain);
+  rep.max_overlap = check_overlaps(*final_pairs);
+  if (domain_.needs_rebuild()) {
+    const double tr = MPI_Wtime();
+    rebuild(st);
+    rep.rebuilt = true;
+    rep.seconds_rebuild = MPI_Wtime() - tr;
+  }
+  return rep;
+}
+
+double Integrator::check_overlaps(const std::vector<pairs::PairState>& p) const {
+  double local = 0.0, global = 0.0;
+  for (const auto& q : p)
+    if (q.contact) local = std::max(local, -q.gap);
+  MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, domain_.comm());
+  if (global > settings_.overlap_limit) {
+    std::ostringstream msg;
+    msg << "overlap blow-up: largest overlap " << global << " a exceeds " << settings_.overlap_limit
+        << " a (contacts too soft for this stress: raise contact.kn or use contact.stiffness = \"adaptive\", "
+        << "or lower integrator.disp_max)";
+    throw RunFailure(msg.str());
+  }
+  return global;
+}
+
+Motion Integrator::evaluate(const SimulationState& st, const ShearDrive& drive, stress::StressBreakdown* breakdown) {
+  const auto p = pair_states(st);
+  Motion m = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+  check_finite(m, st.particles.n_owned);
+  return m;
+}
+
+Observables Integrator::observe(const SimulationState& st) const {
+  const auto p = pair_states(st);
+  const ParticleStore& s = st.particles;
+  double local_max[2] = {0.0, -1e300}, global_max[2];
+  double local_sum[2] = {0.0, 0.0}, global_sum[2];
+  for (const auto& q : p) {
+    local_max[1] = std::max(local_max[1], -q.h);  // max of -h = -(min h)
+    if (!q.contact) continue;
+    local_max[0] = std::max(local_max[0], -q.gap);
+    if (q.i >= s.n_owned) continue;  // count each contact once: on the owner of i
+    local_sum[0] += 1.0;
+    const auto* h = st.contacts.find({s.gid[q.i], s.gid[q.j]});
+    if (h && (h->state == interactions::ContactState::sticking || h->state == interactions::ContactState::sliding))
+      local_sum[1] += 1.0;
+  }
+  MPI_Allreduce(local_max, global_max, 2, MPI_DOUBLE, MPI_MAX, domain_.comm());
+  MPI_Allreduce(local_sum, global_sum, 2, MPI_DOUBLE, MPI_SUM, domain_.comm());
+  Observables o;
+  o.max_overlap = global_max[0];
+  o.min_gap = -global_max[1];
+  const double n = static_cast<double>(domain_.global_particles());
+  o.contacts_per_particle = n > 0 ? 2.0 * global_sum[0] / n : 0.0;
+  o.frictional_fraction = global_sum[0] > 0 ? global_sum[1] / global_sum[0] : 0.0;
+  return o;
+}
+
+}  // namespace jamflow::dynamics

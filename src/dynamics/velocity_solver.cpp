@@ -1,0 +1,174 @@
+#include "jamflow/dynamics/velocity_solver.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "jamflow/hydro/assembly.hpp"
+
+namespace jamflow::dynamics {
+
+namespace {
+
+/// Solution (6 per owned particle) -> Vec3 arrays over owned + ghost particles.
+struct Field {
+  std::vector<Vec3> u, w;
+};
+
+Field to_field(const Domain& d, const ParticleStore& s, const std::vector<double>& x) {
+  Field f;
+  f.u.assign(s.size(), Vec3{});
+  f.w.assign(s.size(), Vec3{});
+  for (std::size_t i = 0; i < s.n_owned; ++i) {
+    f.u[i] = {x[6 * i], x[6 * i + 1], x[6 * i + 2]};
+    f.w[i] = {x[6 * i + 3], x[6 * i + 4], x[6 * i + 5]};
+  }
+  d.forward(f.u);
+  d.forward(f.w);
+  return f;
+}
+
+std::vector<double> sum_terms(const std::vector<const std::vector<double>*>& terms, std::size_t n) {
+  std::vector<double> out(n, 0.0);
+  for (const auto* t : terms)
+    if (t && !t->empty())
+      for (std::size_t k = 0; k < n; ++k) out[k] += (*t)[k];
+  return out;
+}
+
+bool all_zero(MPI_Comm comm, const std::vector<double>& v) {
+  int local = 1, global = 1;
+  for (double x : v)
+    if (x != 0.0) { local = 0; break; }
+  MPI_Allreduce(&local, &global, 1, MPI_INT, MPI_LAND, comm);
+  return global != 0;
+}
+
+}  // namespace
+
+VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, double rtol, int max_iterations)
+    : comm_(comm), system_(comm, prefix) {
+  system_.set_rtol(rtol);
+  system_.set_max_iterations(max_iterations);
+}
+
+void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix) {
+  const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
+  system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols);
+  // The numbering changed with the rebuild: old solutions are no longer good guesses.
+  system_.clear_warm_starts();
+}
+
+Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                             const pairs::ContactBook& contacts, const pairs::InteractionModel& m,
+                             const ShearDrive& drive, double volume, stress::StressBreakdown* breakdown) {
+  Motion mo;
+  double t0 = MPI_Wtime();
+  hydro::assemble_resistance(system_, s, ps, d.block_index(), m.drag);
+  const pairs::ForceTerms f = pairs::evaluate_forces(s, ps, contacts, m);
+  const std::size_t n6 = 6 * s.n_owned;
+  double t1 = MPI_Wtime();
+  mo.seconds_assembly = t1 - t0;
+
+  auto solve_slot = [&](const std::vector<double>& rhs, int slot) {
+    std::vector<double> x(n6, 0.0);
+    const auto st = system_.solve(rhs.data(), x.data(), slot);
+    mo.cg_iterations += static_cast<int>(st.iterations);
+    return x;
+  };
+
+  const bool need_split = drive.control == Control::stress || breakdown != nullptr;
+  if (!need_split) {
+    // Rate control, no stress needed: one solve of rate * flow + forces.
+    std::vector<double> rhs = sum_terms({&f.contact, &f.repulsion, &f.attraction}, n6);
+    for (std::size_t k = 0; k < n6; ++k) rhs[k] += drive.target * f.flow[k];
+    Field v = to_field(d, s, solve_slot(rhs, 0));
+    mo.seconds_solve = MPI_Wtime() - t1;
+    mo.rate = drive.target;
+    mo.u = std::move(v.u);
+    mo.w = std::move(v.w);
+    mo.shear_stress = std::numeric_limits<double>::quiet_NaN();
+    return mo;
+  }
+
+  // Rate-proportional part (slot 0) and rate-independent part(s).
+  Field flow = to_field(d, s, solve_slot(f.flow, 0));
+  std::vector<Field> kinds;  // contact, repulsion, attraction (only with a breakdown)
+  Field indep;
+  if (breakdown) {
+    int slot = 1;
+    for (const auto* term : {&f.contact, &f.repulsion, &f.attraction}) {
+      if (term->empty() || all_zero(comm_, *term)) {
+        kinds.push_back(Field{std::vector<Vec3>(s.size()), std::vector<Vec3>(s.size())});
+      } else {
+        kinds.push_back(to_field(d, s, solve_slot(*term, slot)));
+      }
+      ++slot;
+    }
+    indep.u.assign(s.size(), Vec3{});
+    indep.w.assign(s.size(), Vec3{});
+    for (const auto& k : kinds)
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        indep.u[i] += k.u[i];
+        indep.w[i] += k.w[i];
+      }
+  } else {
+    indep = to_field(d, s, solve_slot(sum_terms({&f.contact, &f.repulsion, &f.attraction}, n6), 1));
+  }
+  double t2 = MPI_Wtime();
+  mo.seconds_solve = t2 - t1;
+
+  // Stress of each part (method 5.2, 7): sigma_xy = rate * S_prop + S_indep.
+  const auto vs_flow = stress::velocity_stress(s, ps, flow.u, flow.w, 1.0, m);
+  const auto vs_indep = stress::velocity_stress(s, ps, indep.u, indep.w, 0.0, m);
+  SymTensor prop = stress::strain_stress(s, ps, m) + vs_flow.lubrication + vs_flow.dashpot;
+  if (d.decomposition().rank() == 0) prop += stress::solvent_stress_times_volume(volume);
+  const SymTensor spring = stress::spring_stress(s, ps, contacts, m);
+  const SymTensor rep = stress::repulsion_stress(s, ps, m);
+  const SymTensor att = stress::attraction_stress(s, ps, m);
+  const SymTensor indep_stress = spring + rep + att + vs_indep.lubrication + vs_indep.dashpot;
+
+  std::vector<SymTensor> local = {prop, indep_stress};
+  if (breakdown) {
+    const SymTensor ss = stress::strain_stress(s, ps, m);
+    SymTensor hydro_unit = ss + vs_flow.lubrication;
+    if (d.decomposition().rank() == 0) hydro_unit += stress::solvent_stress_times_volume(volume);
+    const auto vs_c = stress::velocity_stress(s, ps, kinds[0].u, kinds[0].w, 0.0, m);
+    const auto vs_r = stress::velocity_stress(s, ps, kinds[1].u, kinds[1].w, 0.0, m);
+    const auto vs_a = stress::velocity_stress(s, ps, kinds[2].u, kinds[2].w, 0.0, m);
+    local.push_back(hydro_unit);                                            // x rate
+    local.push_back(vs_flow.dashpot);                                       // x rate (contact)
+    local.push_back(spring + vs_c.lubrication + vs_c.dashpot + vs_r.dashpot + vs_a.dashpot);  // contact
+    local.push_back(rep + vs_r.lubrication);                                // repulsion
+    local.push_back(att + vs_a.lubrication);                                // attraction
+  }
+  const std::vector<SymTensor> g = stress::finish(comm_, local, volume);
+  mo.seconds_stress = MPI_Wtime() - t2;
+
+  if (drive.control == Control::stress) {
+    if (!(g[0].xy > 0.0))
+      throw std::runtime_error("stress control: the rate-proportional shear stress is not positive (" +
+                               std::to_string(g[0].xy) + "); the resistance is not dissipative");
+    mo.rate = (drive.target - g[1].xy) / g[0].xy;  // method 5.2, step 3
+  } else {
+    mo.rate = drive.target;
+  }
+  if (!std::isfinite(mo.rate)) throw std::runtime_error("velocity solve: the shear rate is not finite");
+  mo.shear_stress = mo.rate * g[0].xy + g[1].xy;
+
+  mo.u.resize(s.size());
+  mo.w.resize(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    mo.u[i] = indep.u[i] + mo.rate * flow.u[i];
+    mo.w[i] = indep.w[i] + mo.rate * flow.w[i];
+  }
+  if (breakdown) {
+    breakdown->hydrodynamic = mo.rate * g[2];
+    breakdown->contact = mo.rate * g[3] + g[4];
+    breakdown->repulsion = g[5];
+    breakdown->attraction = g[6];
+  }
+  return mo;
+}
+
+}  // namespace jamflow::dynamics

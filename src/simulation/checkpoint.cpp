@@ -1,0 +1,123 @@
+#include "jamflow/simulation/checkpoint.hpp"
+
+#include "jamflow/io/h5_file.hpp"
+
+namespace jamflow::simulation {
+
+namespace {
+std::vector<std::int64_t> owned_gids(const ParticleStore& s) {
+  return {s.gid.begin(), s.gid.begin() + static_cast<std::ptrdiff_t>(s.n_owned)};
+}
+std::vector<double> flatten(const std::vector<Vec3>& v, std::size_t n) {
+  std::vector<double> out;
+  out.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.push_back(v[i].x);
+    out.push_back(v[i].y);
+    out.push_back(v[i].z);
+  }
+  return out;
+}
+}  // namespace
+
+void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& st,
+                      const parallel::ColumnDecomposition& dec, double kn, const Clocks& clocks,
+                      const std::vector<double>& flow_state) {
+  const ParticleStore& s = st.particles;
+  const bool root = dec.rank() == 0;
+  io::H5Writer w(comm, path);
+  const auto gids = owned_gids(s);
+  w.write_rows_by_gid("/particles/position", gids, flatten(s.position, s.n_owned).data(), 3);
+  w.write_rows_by_gid("/particles/radius", gids, s.radius.data(), 1);
+  // Contacts: each once, from the rank owning the lower gid.
+  const auto recs = st.contacts.owned_records(s);
+  std::vector<std::int64_t> keys;
+  std::vector<double> xi;
+  std::vector<std::int32_t> state;
+  for (const auto& r : recs) {
+    keys.push_back(r.lo);
+    keys.push_back(r.hi);
+    xi.push_back(r.xi_t.x);
+    xi.push_back(r.xi_t.y);
+    xi.push_back(r.xi_t.z);
+    state.push_back(r.state);
+  }
+  w.write_concat("/contacts/gids", keys.data(), recs.size(), 2);
+  w.write_concat("/contacts/xi_t", xi.data(), recs.size(), 3);
+  w.write_concat("/contacts/state", state.data(), recs.size(), 1);
+  std::vector<std::int64_t> owners(dec.owners().begin(), dec.owners().end());
+  w.write_concat("/decomposition/owners", owners.data(), root ? owners.size() : 0, 1);
+  w.write_concat("/flow_state", flow_state.data(), root ? flow_state.size() : 0, 1);
+  const Box& b = st.le.box();
+  w.attribute("lx", b.lx);
+  w.attribute("ly", b.ly);
+  w.attribute("lz", b.lz);
+  w.attribute("strain", st.le.strain());
+  w.attribute("time", st.time);
+  w.attribute("step", static_cast<std::int64_t>(st.step));
+  w.attribute("kn", kn);
+  w.attribute("ranks", static_cast<std::int64_t>(dec.size()));
+  w.attribute("next_output", clocks.next_output);
+  w.attribute("next_snapshot", clocks.next_snapshot);
+  w.attribute("next_checkpoint", clocks.next_checkpoint);
+  w.attribute("snapshot_index", static_cast<std::int64_t>(clocks.snapshot_index));
+  w.attribute("format", std::string("jamflow-checkpoint-1"));
+  w.close();
+}
+
+Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
+  io::H5Reader r(comm, path);
+  Checkpoint c;
+  c.configuration.box = {r.attribute_double("lx"), r.attribute_double("ly"), r.attribute_double("lz")};
+  c.configuration.strain = r.attribute_double("strain");
+  const auto pos = r.read_double("/particles/position");
+  c.configuration.radius = r.read_double("/particles/radius");
+  for (std::size_t k = 0; k < c.configuration.radius.size(); ++k)
+    c.configuration.position.push_back({pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]});
+  const auto keys = r.read_int64("/contacts/gids");
+  const auto xi = r.read_double("/contacts/xi_t");
+  const auto state = r.read_int32("/contacts/state");
+  for (std::size_t k = 0; k < state.size(); ++k)
+    c.contacts.push_back({keys[2 * k], keys[2 * k + 1], {xi[3 * k], xi[3 * k + 1], xi[3 * k + 2]}, state[k]});
+  for (auto o : r.read_int64("/decomposition/owners")) c.owners.push_back(static_cast<int>(o));
+  c.flow_state = r.read_double("/flow_state");
+  c.ranks = static_cast<int>(r.attribute_int64("ranks"));
+  c.time = r.attribute_double("time");
+  c.step = r.attribute_int64("step");
+  c.kn = r.attribute_double("kn");
+  c.clocks.next_output = r.attribute_double("next_output");
+  c.clocks.next_snapshot = r.attribute_double("next_snapshot");
+  c.clocks.next_checkpoint = r.attribute_double("next_checkpoint");
+  c.clocks.snapshot_index = r.attribute_int64("snapshot_index");
+  return c;
+}
+
+Configuration gather_configuration(MPI_Comm comm, const ParticleStore& s, const LeesEdwards& le) {
+  struct Rec {
+    std::int64_t gid;
+    double a, x, y, z;
+  };
+  std::vector<Rec> mine;
+  for (std::size_t i = 0; i < s.n_owned; ++i)
+    mine.push_back({s.gid[i], s.radius[i], s.position[i].x, s.position[i].y, s.position[i].z});
+  int size = 0;
+  MPI_Comm_size(comm, &size);
+  int n = static_cast<int>(mine.size() * sizeof(Rec));
+  std::vector<int> counts(size), displs(size, 0);
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
+  for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<Rec> all((displs.back() + counts.back()) / sizeof(Rec));
+  MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm);
+  Configuration c;
+  c.box = le.box();
+  c.strain = le.strain();
+  c.radius.resize(all.size());
+  c.position.resize(all.size());
+  for (const Rec& r : all) {
+    c.radius[r.gid] = r.a;
+    c.position[r.gid] = {r.x, r.y, r.z};
+  }
+  return c;
+}
+
+}  // namespace jamflow::simulation

@@ -1,0 +1,431 @@
+#include "jamflow/simulation/run.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "jamflow/dynamics/integrator.hpp"
+#include "jamflow/hydro/resistance_system.hpp"
+#include "jamflow/io/atomic_file.hpp"
+#include "jamflow/io/snapshot.hpp"
+#include "jamflow/particles/initial_configuration.hpp"
+#include "jamflow/particles/lfdem_format.hpp"
+#include "jamflow/simulation/checkpoint.hpp"
+#include "jamflow/simulation/flow_state.hpp"
+#include "jamflow/simulation/statistics.hpp"
+
+namespace jamflow::simulation {
+
+namespace {
+
+namespace fs = std::filesystem;
+using dynamics::Control;
+
+struct Paths {
+  std::string dir;
+  std::string scene() const { return dir + "/scene.toml"; }
+  std::string checkpoint() const { return dir + "/checkpoint.h5"; }
+  std::string rheology() const { return dir + "/rheology.csv"; }
+  std::string summary() const { return dir + "/summary.json"; }
+  std::string timings() const { return dir + "/timings.json"; }
+  std::string failure() const { return dir + "/failure.json"; }
+  std::string final_configuration() const { return dir + "/final_configuration.dat"; }
+  std::string snapshot(long long k) const { return fmt::format("{}/snapshots/snapshot_{:05d}.h5", dir, k); }
+};
+
+/// Accumulated wall time per phase (reported in timings.json).
+struct Timings {
+  double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
+  long long steps = 0, cg_iterations = 0, rebuilds = 0;
+  void add(const dynamics::StepReport& r) {
+    assembly += r.seconds_assembly;
+    solve += r.seconds_solve;
+    stress += r.seconds_stress;
+    pairs += r.seconds_pairs;
+    rebuild += r.seconds_rebuild;
+    ++steps;
+    cg_iterations += r.cg_iterations;
+    rebuilds += r.rebuilt ? 1 : 0;
+  }
+};
+
+/// What accumulates between two rheology rows.
+struct Interval {
+  double max_overlap = 0.0, dt_sum = 0.0;
+  long long steps = 0, cg = 0;
+};
+
+class Run {
+ public:
+  Run(MPI_Comm comm, config::Scene scene, RunOptions options)
+      : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
+        model_(pairs::InteractionModel::from_scene(scene_)) {
+    MPI_Comm_rank(comm_, &rank_);
+    MPI_Comm_size(comm_, &size_);
+    drive_.control = scene_.shear.control == config::ShearControl::stress ? Control::stress : Control::rate;
+    drive_.target = drive_.control == Control::stress ? *scene_.shear.stress : *scene_.shear.rate;
+  }
+
+  int start_fresh();
+  int start_from_checkpoint();
+
+ private:
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  config::Scene scene_;
+  RunOptions opt_;
+  Paths paths_;
+  pairs::InteractionModel model_;
+  dynamics::ShearDrive drive_;
+  dynamics::SimulationState state_;
+  std::optional<dynamics::Domain> domain_;
+  std::optional<dynamics::VelocitySolver> solver_;
+  std::optional<dynamics::Integrator> integrator_;
+  std::optional<io::AtomicCsvTable> table_;
+  std::vector<RheologyRow> rows_;
+  std::optional<FlowStateDetector> detector_;
+  Clocks clocks_;
+  Timings timings_;
+  Interval interval_;
+  double wall_start_ = 0.0, last_checkpoint_wall_ = 0.0, last_progress_wall_ = 0.0;
+  double strain_start_ = 0.0;
+
+  bool root() const { return rank_ == 0; }
+  void build_engine(const Configuration& config, const std::vector<int>& owners);
+  int loop();
+  void write_row();
+  void adapt_stiffness(double max_overlap);
+  void checkpoint();
+  void snapshot();
+  void finish(FlowState state);
+  void progress(bool force);
+  double elapsed() const { return MPI_Wtime() - wall_start_; }
+};
+
+void Run::build_engine(const Configuration& config, const std::vector<int>& owners) {
+  state_.le = LeesEdwards(config.box, config.strain);
+  double a_max = 0.0;
+  for (double a : config.radius) a_max = std::max(a_max, a);
+  domain_.emplace(comm_, config.box, model_.pair_range(a_max, a_max), scene_.neighbour.skin,
+                  scene_.decomposition.repartition_threshold);
+  solver_.emplace(comm_, opt_.petsc_prefix, scene_.solver.ksp_rtol, scene_.solver.ksp_max_it);
+  dynamics::StepSettings st;
+  st.method = scene_.integrator.method;
+  st.disp_max = scene_.integrator.disp_max;
+  st.max_dt = scene_.integrator.max_dt;
+  integrator_.emplace(*domain_, *solver_, model_, st);
+  domain_->distribute(config, state_.particles, owners);
+  integrator_->rebuild(state_, owners.empty() ? dynamics::Repartition::on_imbalance : dynamics::Repartition::never);
+  FlowStateCriteria c;
+  c.rest_rate_fraction = scene_.state.rest_rate_fraction;
+  c.rest_strain = scene_.state.rest_strain;
+  c.rest_time = scene_.state.rest_time;
+  c.jam_stress = scene_.state.jam_stress;
+  detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
+}
+
+Configuration initial_configuration(const config::Scene& s) {
+  if (!s.particles.configuration.empty()) return read_lfdem_configuration(s.particles.configuration);
+  InitSpec spec;
+  spec.count = static_cast<std::size_t>(s.particles.count);
+  spec.volume_fraction = s.particles.volume_fraction;
+  spec.size_ratio = s.particles.size_ratio;
+  spec.small_volume_share = s.particles.small_volume_share;
+  spec.seed = s.particles.seed;
+  return generate_configuration(spec);
+}
+
+int Run::start_fresh() {
+  wall_start_ = MPI_Wtime();
+  if (root()) {
+    io::ensure_directory(paths_.dir);
+    io::write_file_atomically(paths_.scene(), config::to_toml(scene_));
+  }
+  MPI_Barrier(comm_);
+  Configuration config = initial_configuration(scene_);
+  config.strain = 0.0;  // the strain counter starts at 0; the shift of the file is kept below
+  build_engine(config, {});
+  integrator_->initialise_contacts(state_);
+  strain_start_ = 0.0;
+  clocks_.next_output = scene_.output.data_interval;
+  clocks_.next_snapshot = scene_.output.snapshot_interval > 0 ? 0.0 : -1.0;
+  clocks_.next_checkpoint = scene_.output.checkpoint_interval > 0 ? scene_.output.checkpoint_interval : -1.0;
+  table_.emplace(paths_.rheology(), rheology_header());
+  last_checkpoint_wall_ = elapsed();
+  write_row();  // the configuration at strain 0
+  if (clocks_.next_snapshot == 0.0) snapshot();
+  return loop();
+}
+
+int Run::start_from_checkpoint() {
+  wall_start_ = MPI_Wtime();
+  Checkpoint c = read_checkpoint(comm_, paths_.checkpoint());
+  const bool same_ranks = c.ranks == size_;
+  build_engine(c.configuration, same_ranks ? c.owners : std::vector<int>{});
+  state_.time = c.time;
+  state_.step = c.step;
+  state_.contacts.restore(c.contacts, state_.particles);
+  model_.set_normal_stiffness(c.kn);
+  clocks_ = c.clocks;
+  detector_->restore(c.flow_state);
+  table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(), c.configuration.strain + 1e-12));
+  for (std::size_t k = 0; k < table_->n_rows(); ++k) rows_.push_back(from_cells(table_->row(k)));
+  last_checkpoint_wall_ = elapsed();
+  if (root() && !opt_.quiet)
+    fmt::print("restart: strain {:.6g} at step {} from {} ({} rank(s){})\n", state_.le.strain(), state_.step,
+               paths_.checkpoint(), c.ranks, same_ranks ? "" : ", repartitioned for the new rank count");
+  return loop();
+}
+
+void Run::write_row() {
+  const double t0 = MPI_Wtime();
+  stress::StressBreakdown b;
+  const dynamics::Motion m = integrator_->evaluate(state_, drive_, &b);
+  const dynamics::Observables o = integrator_->observe(state_);
+  const SymTensor total = b.total();
+  RheologyRow r;
+  r.strain = state_.le.strain();
+  r.time = state_.time;
+  r.rate = m.rate;
+  r.stress = total.xy;
+  auto eta = [&](double sxy) { return m.rate != 0.0 ? sxy / m.rate : std::nan(""); };
+  r.eta_r = eta(total.xy);
+  r.eta_hydrodynamic = eta(b.hydrodynamic.xy);
+  r.eta_contact = eta(b.contact.xy);
+  r.eta_repulsion = eta(b.repulsion.xy);
+  r.eta_attraction = eta(b.attraction.xy);
+  r.N1 = total.xx - total.yy;  // docs/conventions.md: N1 = s_xx - s_yy, N2 = s_yy - s_zz
+  r.N2 = total.yy - total.zz;
+  r.pressure = -total.trace() / 3.0;
+  r.contacts_per_particle = o.contacts_per_particle;
+  r.frictional_fraction = o.frictional_fraction;
+  r.min_gap = o.min_gap;
+  r.max_overlap = std::max(o.max_overlap, interval_.max_overlap);
+  r.dt = interval_.steps > 0 ? interval_.dt_sum / interval_.steps : 0.0;
+  r.cg_iterations = interval_.steps > 0 ? static_cast<double>(interval_.cg) / interval_.steps : m.cg_iterations;
+  r.kn = model_.contact.kn;
+  rows_.push_back(r);
+  if (root()) table_->append_row(to_values(r));
+  if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive) adapt_stiffness(r.max_overlap);
+  interval_ = Interval{};
+  timings_.output += MPI_Wtime() - t0;
+}
+
+void Run::adapt_stiffness(double max_overlap) {
+  // Overlap ~ force / kn: scale kn towards target, limited per output interval so that a
+  // single noisy interval cannot swing it (docs/flow-states.md, "contact stiffness").
+  if (max_overlap <= 0.0) return;
+  const double factor = std::clamp(max_overlap / scene_.contact.overlap_target, 0.7, 1.5);
+  model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, 10.0, 1e8));
+}
+
+void Run::checkpoint() {
+  // Rebuild first, in this run and in any restart from this file alike, so that the
+  // continuation sees the same pair order, ownership and (cold) warm starts: restarts are
+  // bitwise identical on the same rank count.
+  integrator_->rebuild(state_, dynamics::Repartition::on_imbalance);
+  write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
+                   detector_->serialise());
+  last_checkpoint_wall_ = elapsed();
+}
+
+void Run::snapshot() {
+  io::PairRecords pairs;
+  const ParticleStore& s = state_.particles;
+  const auto ps = pairs::evaluate_pairs(state_.le, s, domain_->pairs(),
+                                        pairs::matrix_pairs(state_.le, s, domain_->pairs(), model_, domain_->list().skin()),
+                                        model_);
+  for (const auto& p : ps) {
+    if (p.i >= s.n_owned) continue;  // each pair once: on the owner of its lower gid
+    const double ai = s.radius[p.i], aj = s.radius[p.j];
+    if (p.contact) {
+      const auto* h = state_.contacts.find({s.gid[p.i], s.gid[p.j]});
+      const auto f = interactions::spring_forces(ai, aj, p.h, p.n, *h, model_.contact);
+      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::contact, f.fi, -dot(f.fi, p.n), p.r);
+    }
+    if (model_.repulsion && p.dist < model_.lubrication_range(ai, aj)) {
+      const Vec3 f = interactions::repulsion_force_on_i(ai, aj, p.gap, model_.debye_length, p.n);
+      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::repulsion, f, norm(f), p.r);
+    }
+    if (model_.has_attraction() && p.dist < model_.attraction_range(ai, aj)) {
+      const Vec3 f = interactions::attraction_force_on_i(ai, aj, p.gap, model_.attraction, p.n);
+      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::attraction, f, norm(f), p.r);
+    }
+  }
+  if (root()) io::ensure_directory(paths_.dir + "/snapshots");
+  MPI_Barrier(comm_);
+  io::SnapshotData data;
+  data.frame.strain = state_.le.strain();
+  data.frame.shift = state_.le.shift();
+  data.frame.time = state_.time;
+  data.frame.shear_rate = rows_.empty() ? 0.0 : rows_.back().rate;
+  data.frame.box = state_.le.box();
+  data.frame.step = state_.step;
+  data.particles = io::ParticleView::owned(s);
+  data.pairs = &pairs;
+  io::write_snapshot(comm_, paths_.snapshot(clocks_.snapshot_index++), data);
+}
+
+void Run::progress(bool force) {
+  if (opt_.quiet || scene_.run.quiet || !root()) return;
+  const double now = elapsed();
+  if (!force && now - last_progress_wall_ < 2.0) return;
+  last_progress_wall_ = now;
+  const double done = state_.le.strain() - strain_start_, total = scene_.shear.strain;
+  const double eta_s = done > 0 ? (total - done) * now / done : 0.0;
+  fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
+             state_.le.strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
+             rows_.empty() ? 0.0 : rows_.back().eta_r, state_.step, timings_.steps ? timings_.assembly * 0 + 0 : 0.0,
+             eta_s);
+  std::fflush(stdout);
+}
+
+int Run::loop() {
+  const double strain_end = scene_.shear.strain;
+  const double eps = 1e-9 * std::max(1.0, strain_end);
+  std::optional<FlowState> verdict;
+  try {
+    while (true) {
+      const double strain = state_.le.strain();
+      if (strain >= strain_end - eps) {
+        verdict = FlowState::flowing;
+        break;
+      }
+      const double to_output = clocks_.next_output - strain;
+      const auto rep = integrator_->step(state_, drive_, std::min(to_output, strain_end - strain));
+      timings_.add(rep);
+      interval_.max_overlap = std::max(interval_.max_overlap, rep.max_overlap);
+      interval_.dt_sum += rep.dt;
+      interval_.cg += rep.cg_iterations;
+      ++interval_.steps;
+      detector_->record(state_.time, state_.le.strain(), rep.rate_start);
+      const double s_now = state_.le.strain();
+      if (s_now >= clocks_.next_output - 0.01 * scene_.output.data_interval || s_now >= strain_end - eps) {
+        write_row();
+        while (clocks_.next_output <= s_now + 0.01 * scene_.output.data_interval)
+          clocks_.next_output += scene_.output.data_interval;
+        if (clocks_.next_snapshot >= 0 && s_now >= clocks_.next_snapshot - eps) {
+          snapshot();
+          clocks_.next_snapshot += scene_.output.snapshot_interval;
+        }
+        const bool by_strain = clocks_.next_checkpoint >= 0 && s_now >= clocks_.next_checkpoint - eps;
+        const bool by_wall = scene_.output.checkpoint_wall_seconds > 0 &&
+                             elapsed() - last_checkpoint_wall_ > scene_.output.checkpoint_wall_seconds;
+        if (by_strain || by_wall) {
+          if (by_strain) clocks_.next_checkpoint += scene_.output.checkpoint_interval;
+          checkpoint();
+        }
+      }
+      if (drive_.control == Control::stress) {
+        verdict = detector_->arrested(rows_.empty() ? 0.0 : integrator_->observe(state_).frictional_fraction);
+        if (verdict) {
+          write_row();
+          break;
+        }
+      }
+      if (state_.time >= scene_.state.max_time) {
+        verdict = FlowState::unyielded;  // strain did not complete within the time limit
+        write_row();
+        break;
+      }
+      progress(false);
+      // Wall-clock limit: stop cleanly and restartably.
+      int stop = scene_.run.wall_limit > 0 && elapsed() > scene_.run.wall_limit ? 1 : 0;
+      MPI_Bcast(&stop, 1, MPI_INT, 0, comm_);
+      if (stop) {
+        checkpoint();
+        if (root())
+          fmt::print(stderr, "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
+                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, state_.le.strain(), paths_.dir);
+        return kWallLimit;
+      }
+    }
+  } catch (const std::exception& e) {
+    // A failed run keeps its last good checkpoint and says why.
+    if (root()) {
+      fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", state_.le.strain(), state_.step,
+                 e.what());
+      nlohmann::json j = {{"error", e.what()}, {"strain", state_.le.strain()}, {"step", state_.step},
+                          {"time", state_.time}};
+      io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+    }
+    return kFailed;
+  }
+  progress(true);
+  finish(*verdict);
+  return kFinished;
+}
+
+nlohmann::json estimate_json(const Estimate& e) { return {{"mean", e.mean}, {"stderr", e.stderr}}; }
+
+void Run::finish(FlowState state) {
+  timings_.total = elapsed();
+  if (scene_.output.snapshot_interval > 0) snapshot();
+  const Configuration final_config = gather_configuration(comm_, state_.particles, state_.le);
+  if (!root()) return;
+  write_lfdem_configuration(paths_.final_configuration(), final_config);
+  const SteadyState ss = steady_state(rows_, scene_.statistics.transient, scene_.statistics.blocks);
+  const double stress = drive_.control == Control::stress ? drive_.target : ss.eta_r.mean * ss.rate.mean;
+  nlohmann::json j;
+  j["state"] = to_string(state);
+  j["stress"] = stress;
+  j["shear_rate"] = estimate_json(ss.rate);
+  j["eta_r"] = estimate_json(ss.eta_r);
+  j["N1"] = estimate_json(ss.N1);
+  j["N2"] = estimate_json(ss.N2);
+  j["pressure"] = estimate_json(ss.pressure);
+  j["eta_contributions"] = {{"hydrodynamic", estimate_json(ss.eta_hydrodynamic)},
+                            {"contact", estimate_json(ss.eta_contact)},
+                            {"repulsion", estimate_json(ss.eta_repulsion)},
+                            {"attraction", estimate_json(ss.eta_attraction)}};
+  j["frictional_fraction"] = estimate_json(ss.frictional_fraction);
+  j["contacts_per_particle"] = estimate_json(ss.contacts_per_particle);
+  j["max_overlap"] = estimate_json(ss.max_overlap);
+  j["statistics"] = {{"transient", scene_.statistics.transient}, {"blocks", ss.blocks},
+                     {"rows", ss.rows_used}, {"strain_from", ss.strain_from}, {"strain_to", ss.strain_to}};
+  j["strain"] = state_.le.strain();
+  j["time"] = state_.time;
+  j["steps"] = state_.step;
+  j["wall_seconds"] = timings_.total;
+  j["ranks"] = size_;
+  j["kn_final"] = model_.contact.kn;
+  j["scene"] = config::to_json(scene_);
+  j["version"] = opt_.version;
+  io::write_file_atomically(paths_.summary(), j.dump(2) + "\n");
+  nlohmann::json t = {{"steps", timings_.steps},
+                      {"cg_iterations", timings_.cg_iterations},
+                      {"rebuilds", timings_.rebuilds},
+                      {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
+                                   {"solve", timings_.solve}, {"stress", timings_.stress},
+                                   {"pairs", timings_.pairs}, {"rebuild", timings_.rebuild},
+                                   {"output", timings_.output}}},
+                      {"ranks", size_}};
+  io::write_file_atomically(paths_.timings(), t.dump(2) + "\n");
+  if (!opt_.quiet && !scene_.run.quiet)
+    fmt::print("{}: stress {:g} sigma0, rate {:.4g} +- {:.2g}, eta_r {:.4g} +- {:.2g}, {} steps, {:.1f} s on {} rank(s)"
+               " -> {}\n",
+               to_string(state), stress, ss.rate.mean, ss.rate.stderr, ss.eta_r.mean, ss.eta_r.stderr, state_.step,
+               timings_.total, size_, paths_.summary());
+}
+
+}  // namespace
+
+int run_scene(MPI_Comm comm, const config::Scene& scene, const RunOptions& options) {
+  Run run(comm, scene, options);
+  return run.start_fresh();
+}
+
+int restart_run(MPI_Comm comm, const std::string& dir, const RunOptions& options) {
+  const config::Scene scene = config::load_scene(dir + "/scene.toml");
+  RunOptions o = options;
+  o.out_dir = dir;
+  Run run(comm, scene, o);
+  return run.start_from_checkpoint();
+}
+
+}  // namespace jamflow::simulation

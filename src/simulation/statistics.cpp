@@ -1,0 +1,107 @@
+#include "jamflow/simulation/statistics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+namespace jamflow::simulation {
+
+std::vector<std::string> rheology_header() {
+  return {"strain", "time", "rate", "stress", "eta_r", "eta_hydrodynamic", "eta_contact", "eta_repulsion",
+          "eta_attraction", "N1", "N2", "pressure", "contacts_per_particle", "frictional_fraction", "min_gap",
+          "max_overlap", "dt", "cg_iterations", "kn"};
+}
+
+std::vector<double> to_values(const RheologyRow& r) {
+  return {r.strain, r.time, r.rate, r.stress, r.eta_r, r.eta_hydrodynamic, r.eta_contact, r.eta_repulsion,
+          r.eta_attraction, r.N1, r.N2, r.pressure, r.contacts_per_particle, r.frictional_fraction, r.min_gap,
+          r.max_overlap, r.dt, r.cg_iterations, r.kn};
+}
+
+RheologyRow from_values(const std::vector<double>& v) {
+  if (v.size() != rheology_header().size()) throw std::runtime_error("rheology row: wrong number of columns");
+  RheologyRow r;
+  double* f[] = {&r.strain, &r.time, &r.rate, &r.stress, &r.eta_r, &r.eta_hydrodynamic, &r.eta_contact,
+                 &r.eta_repulsion, &r.eta_attraction, &r.N1, &r.N2, &r.pressure, &r.contacts_per_particle,
+                 &r.frictional_fraction, &r.min_gap, &r.max_overlap, &r.dt, &r.cg_iterations, &r.kn};
+  for (std::size_t k = 0; k < v.size(); ++k) *f[k] = v[k];
+  return r;
+}
+
+RheologyRow from_cells(const std::vector<std::string>& cells) {
+  std::vector<double> v;
+  for (const auto& c : cells) v.push_back(std::stod(c));
+  return from_values(v);
+}
+
+namespace {
+Estimate mean_and_error(const std::vector<double>& x) {
+  Estimate e;
+  if (x.empty()) return e;
+  for (double v : x) e.mean += v;
+  e.mean /= x.size();
+  if (x.size() < 2) return e;
+  double var = 0.0;
+  for (double v : x) var += (v - e.mean) * (v - e.mean);
+  var /= (x.size() - 1);
+  e.stderr = std::sqrt(var / x.size());
+  return e;
+}
+}  // namespace
+
+SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient, int blocks) {
+  SteadyState ss;
+  if (rows.size() < 2) return ss;
+  const double s0 = rows.front().strain, s1 = rows.back().strain;
+  const double cut = s0 + transient * (s1 - s0);
+  std::size_t first = 1;  // row 0 is the start configuration; block k uses row differences
+  while (first < rows.size() && rows[first].strain <= cut + 1e-12) ++first;
+  const std::size_t n = rows.size() - first;
+  if (n == 0) return ss;
+  int nb = std::max(1, std::min<int>(blocks, static_cast<int>(n / 2)));
+  ss.rows_used = static_cast<int>(n);
+  ss.blocks = nb;
+  ss.strain_from = rows[first - 1].strain;
+  ss.strain_to = s1;
+  std::vector<double> rate, eta, n1, n2, p, eh, ec, er, ea, z, f, ov;
+  for (int b = 0; b < nb; ++b) {
+    const std::size_t lo = first + n * b / nb, hi = first + n * (b + 1) / nb;  // rows [lo, hi)
+    const double d_strain = rows[hi - 1].strain - rows[lo - 1].strain;
+    const double d_time = rows[hi - 1].time - rows[lo - 1].time;
+    const double r = d_time > 0 ? d_strain / d_time : rows[hi - 1].rate;
+    auto mean_of = [&](const std::function<double(const RheologyRow&)>& g) {
+      double acc = 0.0;
+      for (std::size_t k = lo; k < hi; ++k) acc += g(rows[k]);
+      return acc / static_cast<double>(hi - lo);
+    };
+    rate.push_back(r);
+    const double sigma = mean_of([](const RheologyRow& q) { return q.stress; });
+    eta.push_back(sigma / r);
+    eh.push_back(mean_of([](const RheologyRow& q) { return q.eta_hydrodynamic * q.rate; }) / r);
+    ec.push_back(mean_of([](const RheologyRow& q) { return q.eta_contact * q.rate; }) / r);
+    er.push_back(mean_of([](const RheologyRow& q) { return q.eta_repulsion * q.rate; }) / r);
+    ea.push_back(mean_of([](const RheologyRow& q) { return q.eta_attraction * q.rate; }) / r);
+    n1.push_back(mean_of([](const RheologyRow& q) { return q.N1; }));
+    n2.push_back(mean_of([](const RheologyRow& q) { return q.N2; }));
+    p.push_back(mean_of([](const RheologyRow& q) { return q.pressure; }));
+    z.push_back(mean_of([](const RheologyRow& q) { return q.contacts_per_particle; }));
+    f.push_back(mean_of([](const RheologyRow& q) { return q.frictional_fraction; }));
+    ov.push_back(mean_of([](const RheologyRow& q) { return q.max_overlap; }));
+  }
+  ss.rate = mean_and_error(rate);
+  ss.eta_r = mean_and_error(eta);
+  ss.N1 = mean_and_error(n1);
+  ss.N2 = mean_and_error(n2);
+  ss.pressure = mean_and_error(p);
+  ss.eta_hydrodynamic = mean_and_error(eh);
+  ss.eta_contact = mean_and_error(ec);
+  ss.eta_repulsion = mean_and_error(er);
+  ss.eta_attraction = mean_and_error(ea);
+  ss.contacts_per_particle = mean_and_error(z);
+  ss.frictional_fraction = mean_and_error(f);
+  ss.max_overlap = mean_and_error(ov);
+  return ss;
+}
+
+}  // namespace jamflow::simulation
