@@ -1,0 +1,155 @@
+#!/usr/bin/python3
+"""Collect `jamflow run` timings into a scaling CSV (used by strong_scaling.sh, weak_scaling.sh).
+
+  collect_scaling.py append --csv FILE --mode strong|weak --n N --ranks P --wall SECONDS
+                            --rc EXIT_STATUS --run-dir DIR
+      Append one row: the run's DIR/timings.json phases (neighbour, halo, assembly, solve,
+      stress, in seconds), cg_iterations and steps. Keys are found at the top level or in any
+      nested object (e.g. {"phases": {"solve": ...}}); a missing key is left empty.
+  collect_scaling.py finish --csv FILE
+      Add speedup and efficiency against the smallest rank count of each group (strong: same
+      N, speedup = t_1/t_P, efficiency = speedup * P_1 / P; weak: same N per rank,
+      efficiency = t_1/t_P, speedup = efficiency * P / P_1).
+  collect_scaling.py --self-test
+"""
+import csv
+import json
+import os
+import sys
+import tempfile
+
+PHASES = ["neighbour", "halo", "assembly", "solve", "stress"]
+COUNTERS = ["cg_iterations", "steps"]
+FIELDS = (["mode", "N", "ranks", "N_per_rank", "rc", "wall_s"] + [f"{p}_s" for p in PHASES] + COUNTERS
+          + ["wall_per_step_s", "speedup", "efficiency", "run_dir"])
+
+
+def find_key(tree, key):
+    """Value of `key` at the top of a JSON tree or in the first nested object holding it."""
+    if isinstance(tree, dict):
+        if key in tree and not isinstance(tree[key], (dict, list)):
+            return tree[key]
+        for value in tree.values():
+            found = find_key(value, key)
+            if found is not None:
+                return found
+    return None
+
+
+def read_timings(run_dir):
+    path = os.path.join(run_dir, "timings.json")
+    if not os.path.isfile(path):
+        return {}
+    with open(path) as f:
+        tree = json.load(f)
+    return {key: find_key(tree, key) for key in PHASES + COUNTERS}
+
+
+def parse_options(args, names):
+    opts = {}
+    it = iter(args)
+    for flag in it:
+        if not flag.startswith("--") or flag[2:] not in names:
+            raise SystemExit(f"collect_scaling: unknown option {flag}; allowed: " + ", ".join("--" + n for n in names))
+        try:
+            opts[flag[2:]] = next(it)
+        except StopIteration:
+            raise SystemExit(f"collect_scaling: {flag} needs a value")
+    missing = [n for n in names if n not in opts]
+    if missing:
+        raise SystemExit("collect_scaling: missing " + ", ".join("--" + n for n in missing))
+    return opts
+
+
+def append(args):
+    o = parse_options(args, ["csv", "mode", "n", "ranks", "wall", "rc", "run-dir"])
+    if o["mode"] not in ("strong", "weak"):
+        raise SystemExit("collect_scaling: --mode must be strong or weak")
+    n, ranks, wall = int(o["n"]), int(o["ranks"]), float(o["wall"])
+    if n < 1 or ranks < 1:
+        raise SystemExit("collect_scaling: --n and --ranks must be >= 1")
+    t = read_timings(o["run-dir"])
+    row = {"mode": o["mode"], "N": n, "ranks": ranks, "N_per_rank": f"{n / ranks:g}", "rc": o["rc"],
+           "wall_s": f"{wall:.3f}", "run_dir": o["run-dir"]}
+    for p in PHASES:
+        row[f"{p}_s"] = "" if t.get(p) is None else t[p]
+    for c in COUNTERS:
+        row[c] = "" if t.get(c) is None else t[c]
+    steps = t.get("steps")
+    row["wall_per_step_s"] = f"{wall / steps:.6g}" if steps else ""
+    new = not os.path.isfile(o["csv"]) or os.path.getsize(o["csv"]) == 0
+    with open(o["csv"], "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        if new:
+            w.writeheader()
+        w.writerow(row)
+
+
+def finish(args):
+    o = parse_options(args, ["csv"])
+    with open(o["csv"], newline="") as f:
+        rows = list(csv.DictReader(f))
+    groups = {}
+    for r in rows:
+        if r["rc"] != "0" or not r["wall_s"]:
+            continue
+        key = r["N"] if r["mode"] == "strong" else r["N_per_rank"]
+        groups.setdefault((r["mode"], key), []).append(r)
+    for (mode, _), members in groups.items():
+        base = min(members, key=lambda r: int(r["ranks"]))
+        t1, p1 = float(base["wall_s"]), int(base["ranks"])
+        for r in members:
+            tp, p = float(r["wall_s"]), int(r["ranks"])
+            if mode == "strong":
+                speedup = t1 / tp
+                efficiency = speedup * p1 / p
+            else:
+                efficiency = t1 / tp
+                speedup = efficiency * p / p1
+            r["speedup"], r["efficiency"] = f"{speedup:.4f}", f"{efficiency:.4f}"
+    with open(o["csv"], "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def self_test():
+    # Two fake strong runs (N = 100 on 1 and 2 ranks, 10 s and 8 s: speedup 1.25, efficiency
+    # 0.625) and two weak runs (50 per rank, 4 s and 5 s: efficiency 0.8, speedup 1.6).
+    with tempfile.TemporaryDirectory() as tmp:
+        table = os.path.join(tmp, "s.csv")
+        runs = [("strong", 100, 1, 10.0, {"phases": {"solve": 6.5, "halo": 0.5}, "steps": 20, "cg_iterations": 900}),
+                ("strong", 100, 2, 8.0, {"solve": 5.0, "steps": 20}),
+                ("weak", 50, 1, 4.0, {"steps": 10}),
+                ("weak", 100, 2, 5.0, {})]
+        for k, (mode, n, p, wall, timings) in enumerate(runs):
+            d = os.path.join(tmp, f"run{k}")
+            os.mkdir(d)
+            with open(os.path.join(d, "timings.json"), "w") as f:
+                json.dump(timings, f)
+            append(["--csv", table, "--mode", mode, "--n", str(n), "--ranks", str(p), "--wall", str(wall),
+                    "--rc", "0", "--run-dir", d])
+        finish(["--csv", table])
+        with open(table, newline="") as f:
+            rows = list(csv.DictReader(f))
+    assert [float(r["speedup"]) for r in rows] == [1.0, 1.25, 1.0, 1.6], rows
+    assert [float(r["efficiency"]) for r in rows] == [1.0, 0.625, 1.0, 0.8], rows
+    assert rows[0]["solve_s"] == "6.5" and rows[0]["halo_s"] == "0.5" and rows[0]["cg_iterations"] == "900"
+    assert rows[0]["wall_per_step_s"] == "0.5" and rows[3]["steps"] == "" and rows[3]["wall_per_step_s"] == ""
+    assert rows[1]["solve_s"] == "5.0" and rows[1]["N_per_rank"] == "50"
+    print("collect_scaling self-test passed")
+
+
+def main(argv):
+    if len(argv) >= 2 and argv[1] == "--self-test":
+        self_test()
+    elif len(argv) >= 2 and argv[1] == "append":
+        append(argv[2:])
+    elif len(argv) >= 2 and argv[1] == "finish":
+        finish(argv[2:])
+    else:
+        raise SystemExit(__doc__)
+
+
+if __name__ == "__main__":
+    main(sys.argv)
