@@ -22,7 +22,7 @@ function(jamflow_add_gtest)
   target_link_libraries(${T_NAME} PRIVATE jamflow_test_main ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE
       JAMFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      JAMFLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+      JAMFLOW_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/data/reference")
   if(T_RANKS)
     foreach(np IN LISTS T_RANKS)
       set(name ${T_NAME}_np${np})

@@ -287,17 +287,20 @@ void Run::progress(bool force) {
 
 int Run::loop() {
   const double strain_end = scene_.shear.strain;
-  const double eps = 1e-9 * std::max(1.0, strain_end);
+  // Output points are hit to within a millionth of the output interval: a Heun step's
+  // strain increment differs from the predictor's by O(dt^2), and the following steps
+  // close the remaining gap (each clipped to it).
+  const double tol = 1e-6 * scene_.output.data_interval;
   std::optional<FlowState> verdict;
   try {
     while (true) {
       const double strain = state_.le.strain();
-      if (strain >= strain_end - eps) {
+      if (strain >= strain_end - tol) {
         verdict = FlowState::flowing;
         break;
       }
-      const double to_output = clocks_.next_output - strain;
-      const auto rep = integrator_->step(state_, drive_, std::min(to_output, strain_end - strain));
+      const double target = std::min(clocks_.next_output, strain_end);
+      const auto rep = integrator_->step(state_, drive_, target - strain);
       timings_.add(rep);
       interval_.max_overlap = std::max(interval_.max_overlap, rep.max_overlap);
       interval_.dt_sum += rep.dt;
@@ -305,18 +308,17 @@ int Run::loop() {
       ++interval_.steps;
       detector_->record(state_.time, state_.le.strain(), rep.rate_start);
       const double s_now = state_.le.strain();
-      if (s_now >= clocks_.next_output - 0.01 * scene_.output.data_interval || s_now >= strain_end - eps) {
+      if (s_now >= target - tol) {
         write_row();
-        while (clocks_.next_output <= s_now + 0.01 * scene_.output.data_interval)
-          clocks_.next_output += scene_.output.data_interval;
-        if (clocks_.next_snapshot >= 0 && s_now >= clocks_.next_snapshot - eps) {
+        while (clocks_.next_output <= s_now + tol) clocks_.next_output += scene_.output.data_interval;
+        if (clocks_.next_snapshot >= 0 && s_now >= clocks_.next_snapshot - tol) {
           snapshot();
           clocks_.next_snapshot += scene_.output.snapshot_interval;
         }
-        const bool by_strain = clocks_.next_checkpoint >= 0 && s_now >= clocks_.next_checkpoint - eps;
+        const bool by_strain = clocks_.next_checkpoint >= 0 && s_now >= clocks_.next_checkpoint - tol;
         const bool by_wall = scene_.output.checkpoint_wall_seconds > 0 &&
                              elapsed() - last_checkpoint_wall_ > scene_.output.checkpoint_wall_seconds;
-        if (by_strain || by_wall) {
+        if ((by_strain || by_wall) && s_now < strain_end - tol) {
           if (by_strain) clocks_.next_checkpoint += scene_.output.checkpoint_interval;
           checkpoint();
         }

@@ -532,7 +532,7 @@ TEST(SceneExamples, LfdemCheckMatchesTheReferenceCase) {
   // Values of shared/data/README.md ("The regression case that LF_DEM's authors published").
   const Scene s = load_scene((kSource / "scenes" / "lfdem_check.toml").string());
   EXPECT_EQ(s.particles.configuration,
-            normal_path(fs::path(JAMFLOW_SHARED_DIR) / "data" / "D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"));
+            normal_path(fs::path(JAMFLOW_REFERENCE_DIR) / "D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"));
   EXPECT_EQ(s.particles.count, 200);
   EXPECT_DOUBLE_EQ(s.particles.volume_fraction, 0.45);
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 5.0);

@@ -15,7 +15,7 @@
 namespace jamflow {
 namespace {
 
-const std::string kReference = std::string(JAMFLOW_SHARED_DIR) + "/data/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
+const std::string kReference = std::string(JAMFLOW_REFERENCE_DIR) + "/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat";
 
 std::string temp_path(const std::string& name) {
   return ::testing::TempDir() + "jamflow_particles_" + std::to_string(::getpid()) + "_" + name;

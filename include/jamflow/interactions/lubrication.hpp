@@ -105,7 +105,7 @@ namespace detail {
 // A^{ab} = XA P + YA Q  (method 2.3), written into the force/velocity quadrant.
 inline void put_translation(Block6& m, double xa, double ya, const Vec3& n) {
   for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l) m[k * 6 + l] = (k == l ? ya : 0.0) + (xa - ya) * n[k] * n[l];
+    for (int l = 0; l < 3; ++l) m[k * 6 + l] = (k == l ? ya : 0.0) + (xa - ya) * (n[k] * n[l]);  // bracketed: bitwise symmetric
 }
 
 // C^{ab} = YC Q (method 2.3), torque/rotation quadrant.

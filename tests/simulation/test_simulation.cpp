@@ -1,0 +1,151 @@
+// End-to-end checks of the stress-controlled engine against published values and
+// against itself on other rank counts:
+//  - LF_DEM's published regression case (data/reference/README.md): N = 200, phi = 0.45,
+//    sigma = 5 sigma0, in LF_DEM's Y^M stresslet convention;
+//  - the imposed stress is reproduced at every output row;
+//  - the same scene and rank count give the same trajectory bitwise;
+//  - 1 rank and the whole communicator agree to solver tolerance.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "jamflow/config/scene.hpp"
+#include "jamflow/io/atomic_file.hpp"
+#include "jamflow/simulation/run.hpp"
+#include "jamflow/simulation/statistics.hpp"
+
+using namespace jamflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int world_size() {
+  int s = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
+
+std::string scratch(const std::string& name) {
+  std::string dir = (fs::temp_directory_path() / ("jamflow_test_sim_np" + std::to_string(world_size()) + "_" + name)).string();
+  if (world_rank() == 0) fs::remove_all(dir);
+  MPI_Barrier(MPI_COMM_WORLD);
+  return dir;
+}
+
+std::vector<simulation::RheologyRow> read_rows(const std::string& dir) {
+  std::ifstream f(dir + "/rheology.csv");
+  std::string line;
+  std::getline(f, line);  // header
+  std::vector<simulation::RheologyRow> rows;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    rows.push_back(simulation::from_cells(cells));
+  }
+  return rows;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+
+config::Scene reference_scene(const std::vector<std::string>& overrides = {}) {
+  return config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/lfdem_check.toml", overrides);
+}
+
+int run(MPI_Comm comm, const config::Scene& scene, const std::string& dir) {
+  simulation::RunOptions o;
+  o.out_dir = dir;
+  o.quiet = true;
+  o.petsc_prefix = "";
+  return simulation::run_scene(comm, scene, o);
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
+
+}  // namespace
+
+TEST(LfdemReference, StressControlledRunMatchesPublishedValues) {
+  const std::string dir = scratch("reference");
+  ASSERT_EQ(run(MPI_COMM_WORLD, reference_scene(), dir), simulation::kFinished);
+  const auto rows = read_rows(dir);
+  ASSERT_EQ(rows.size(), 11u);  // strain 0, 0.001, ..., 0.01
+  const auto& r0 = rows.front();
+  // Published by LF_DEM's authors (data/reference/README.md); LF_DEM's N1 = s_xx - s_zz and
+  // N2 = s_zz - s_yy with z the gradient are our s_xx - s_yy and s_yy - s_zz.
+  EXPECT_LT(rel(r0.rate, 1.08058), 1e-3) << r0.rate;
+  EXPECT_LT(rel(r0.eta_r, 4.62714), 1e-3) << r0.eta_r;
+  EXPECT_LT(rel(r0.eta_hydrodynamic, 4.62741), 1e-3) << r0.eta_hydrodynamic;
+  EXPECT_LT(rel(r0.eta_repulsion, -0.000481679 + 0.00021242), 1e-2) << r0.eta_repulsion;
+  EXPECT_LT(rel(r0.N1 / r0.rate, -0.102812), 1e-3) << r0.N1 / r0.rate;
+  EXPECT_LT(rel(r0.N2 / r0.rate, -0.0637103), 1e-3) << r0.N2 / r0.rate;
+  EXPECT_LT(rel(r0.pressure, 0.136904), 1e-3) << r0.pressure;
+  EXPECT_LT(rel(r0.min_gap, 0.0575972), 1e-5) << r0.min_gap;
+  const auto& r1 = rows.back();
+  EXPECT_NEAR(r1.strain, 0.01, 1e-9);
+  EXPECT_LT(rel(r1.rate, 1.08108), 1e-3) << r1.rate;
+  EXPECT_LT(rel(r1.eta_r, 4.62499), 1e-3) << r1.eta_r;
+}
+
+TEST(LfdemReference, TextbookRotationalStressletValueIsReported) {
+  // Not a published number: the Jeffrey (1992) Y^H convention changes the stresslet split
+  // of unequal pairs. Print it, and check the difference is small and of known origin.
+  const std::string dir = scratch("textbook");
+  ASSERT_EQ(run(MPI_COMM_WORLD, reference_scene({"lubrication.rotational_stresslet=jeffrey", "shear.strain=0.001"}), dir),
+            simulation::kFinished);
+  const auto rows = read_rows(dir);
+  if (world_rank() == 0)
+    std::printf("[ textbook ] eta_r(strain 0) with Jeffrey's Y^H: %.6f (LF_DEM convention: 4.62714)\n", rows[0].eta_r);
+  EXPECT_LT(rel(rows[0].eta_r, 4.62714), 0.05);
+}
+
+TEST(StressControl, ImposedStressIsReproducedAtEveryOutput) {
+  const std::string dir = scratch("imposed");
+  auto scene = reference_scene({"shear.stress=2.5", "lubrication.drag=1", "shear.strain=0.005"});
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, dir), simulation::kFinished);
+  for (const auto& r : read_rows(dir)) EXPECT_LT(rel(r.stress, 2.5), 1e-6) << "strain " << r.strain;
+}
+
+TEST(Determinism, SameSceneAndRankCountGiveTheSameTrajectoryBitwise) {
+  const std::string a = scratch("det_a"), b = scratch("det_b");
+  auto scene = reference_scene({"shear.strain=0.004"});
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, a), simulation::kFinished);
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, b), simulation::kFinished);
+  if (world_rank() == 0) {
+    const std::string ta = slurp(a + "/rheology.csv"), tb = slurp(b + "/rheology.csv");
+    EXPECT_FALSE(ta.empty());
+    EXPECT_EQ(ta, tb);
+  }
+}
+
+TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
+  if (world_size() < 2) GTEST_SKIP() << "needs at least 2 ranks";
+  const std::string one = scratch("one_rank"), all = scratch("all_ranks");
+  auto scene = reference_scene({"shear.strain=0.004", "lubrication.drag=1"});
+  if (world_rank() == 0) {
+    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  if (world_rank() == 0) {
+    const auto r1 = read_rows(one), rn = read_rows(all);
+    ASSERT_EQ(r1.size(), rn.size());
+    for (std::size_t k = 0; k < r1.size(); ++k) {
+      EXPECT_LT(rel(rn[k].rate, r1[k].rate), 1e-6) << "row " << k;
+      EXPECT_LT(rel(rn[k].eta_r, r1[k].eta_r), 1e-6) << "row " << k;
+      EXPECT_LT(std::abs(rn[k].N2 - r1[k].N2), 1e-6 * std::abs(r1[k].stress)) << "row " << k;
+    }
+  }
+}
