@@ -1,3 +1,35 @@
+# Benchmarks: executables only. Long runs are started by the scripts next to them
+# (run_resistance_bench.sh); ctest only runs a tiny smoke run of each program (label unit,
+# a few seconds) so that the benchmark code keeps compiling and running.
+
+# The Domain lives in the dynamics module; until src/dynamics/CMakeLists.txt exists its one
+# source is compiled here.
+if(TARGET jamflow::dynamics)
+  set(bench_domain_lib jamflow::dynamics)
+else()
+  add_library(bench_domain STATIC ${PROJECT_SOURCE_DIR}/src/dynamics/domain.cpp)
+  target_include_directories(bench_domain PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(bench_domain PUBLIC jamflow::pairs jamflow::parallel jamflow::neighbour MPI::MPI_CXX)
+  set(bench_domain_lib bench_domain)
+endif()
+
+add_executable(bench_resistance bench_resistance.cpp)
+target_link_libraries(bench_resistance PRIVATE jamflow::hydro jamflow::pairs jamflow::particles
+                      ${bench_domain_lib} CLI11::CLI11 PkgConfig::PETSC MPI::MPI_CXX)
+target_compile_options(bench_resistance PRIVATE -Wall -Wextra -Wpedantic)
+
+if(JAMFLOW_BUILD_TESTS)
+  set(bench_env
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1;OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
+  add_test(NAME bench_resistance_smoke COMMAND bench_resistance --smoke)
+  set_tests_properties(bench_resistance_smoke PROPERTIES LABELS unit TIMEOUT 60 ENVIRONMENT "${bench_env}")
+  add_test(NAME bench_resistance_smoke_np2
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS}
+                   $<TARGET_FILE:bench_resistance> ${MPIEXEC_POSTFLAGS} --smoke)
+  set_tests_properties(bench_resistance_smoke_np2 PROPERTIES LABELS "unit;mpi" PROCESSORS 2 TIMEOUT 60
+                       ENVIRONMENT "${bench_env}")
+endif()
+
 # ---- decomposition-quality predictor (helper "predict"): partition_columns without ranks ----
 add_library(bench_decomposition_predictor STATIC decomposition_predictor.cpp)
 target_include_directories(bench_decomposition_predictor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,11 +1,8 @@
 // Bitwise symmetry of R_FU, as the physics issue requires (A_ij == A_ji exactly), at the level
 // of one pair's blocks and of the assembled N = 500, phi = 0.60 matrix.
 //
-// KNOWN FAILURE (registered under LABELS long so that CI stays green; reported to the lead):
-// include/jamflow/interactions/lubrication.hpp, detail::put_translation, evaluates
-//   m[k*6+l] = (k==l ? ya : 0) + (xa - ya) * n[k] * n[l]
-// left to right, i.e. ((xa - ya) * n[k]) * n[l], which differs in the last bit from the mirrored
-// entry ((xa - ya) * n[l]) * n[k]. Writing (xa - ya) * (n[k] * n[l]) makes it exact.
+// This test found that detail::put_translation evaluated (xa - ya) * n[k] * n[l] left to right,
+// which differs in the last bit from the mirrored entry; it now brackets (n[k] * n[l]).
 #include <gtest/gtest.h>
 
 #include <cstring>
