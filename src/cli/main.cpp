@@ -5,11 +5,13 @@
 #include <mpi.h>
 #include <petscsys.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "jamflow/campaign/campaign.hpp"
 #include "jamflow/config/scene.hpp"
 #include "jamflow/interactions/force_profile.hpp"
 #include "jamflow/model/commands.hpp"
@@ -32,8 +34,9 @@ void report(const std::string& msg) {
   if (world_rank() == 0) std::cerr << msg << std::endl;
 }
 
-/// PETSc options: the scene's solver.petsc_options and everything after `--` go into the
-/// global options database unchanged (so -ksp_type, -pc_type, ... pass straight through).
+/// PETSc options: everything after `--` goes to PetscInitialize, the scene's
+/// solver.petsc_options into the options database; both unchanged, so -ksp_type, -pc_type,
+/// ... pass straight through (command-line values win: they are inserted first).
 void insert_petsc_options(const std::vector<std::string>& tokens) {
   std::string joined;
   for (const auto& t : tokens) joined += t + " ";
@@ -46,7 +49,7 @@ struct RunArgs {
   bool quiet = false;
 };
 
-int run_command(const RunArgs& a, const std::vector<std::string>& petsc_args) {
+int run_command(const RunArgs& a) {
   jamflow::simulation::RunOptions o;
   o.out_dir = a.out;
   o.quiet = a.quiet;
@@ -56,7 +59,6 @@ int run_command(const RunArgs& a, const std::vector<std::string>& petsc_args) {
     if (!a.restart.empty()) {
       const auto scene = jamflow::config::load_scene(a.restart + "/scene.toml");
       insert_petsc_options(jamflow::config::petsc_options(scene));
-      insert_petsc_options(petsc_args);
       return jamflow::simulation::restart_run(PETSC_COMM_WORLD, a.restart, o);
     }
     if (a.scene.empty()) {
@@ -65,7 +67,6 @@ int run_command(const RunArgs& a, const std::vector<std::string>& petsc_args) {
     }
     const auto scene = jamflow::config::load_scene(a.scene, a.sets);
     insert_petsc_options(jamflow::config::petsc_options(scene));
-    insert_petsc_options(petsc_args);
     return jamflow::simulation::run_scene(PETSC_COMM_WORLD, scene, o);
   } catch (const jamflow::config::SceneError& e) {
     report(e.what());
@@ -109,8 +110,13 @@ int main(int argc, char** argv) {
       for (int m = k + 1; m < argc; ++m) petsc_args.emplace_back(argv[m]);
       break;
     }
-  int petsc_argc = 1;
-  char** petsc_argv = argv;
+  // PETSc sees only the program name and the options after `--` (so that start-up options
+  // such as -log_view work); jamflow's own arguments stay with CLI11.
+  std::vector<char*> petsc_argv_store = {argv[0]};
+  for (auto& a : petsc_args) petsc_argv_store.push_back(a.data());
+  petsc_argv_store.push_back(nullptr);
+  int petsc_argc = static_cast<int>(petsc_argv_store.size()) - 1;
+  char** petsc_argv = petsc_argv_store.data();
   if (PetscInitialize(&petsc_argc, &petsc_argv, nullptr, nullptr) != 0) return 1;
 
   CLI::App app{"jamflow: stress-controlled lubrication-flow DEM of dense cohesive frictional suspensions"};
@@ -156,15 +162,32 @@ int main(int argc, char** argv) {
   fp_cmd->add_option("--aj", fp_aj, "radius of j")->capture_default_str();
   fp_cmd->add_option("--out", fp_out, "CSV file (default stdout)");
 
+  jamflow::campaign::CampaignOptions camp;
+  auto* camp_cmd = app.add_subcommand("campaign", "run (or render job files for) a campaign of scenes");
+  camp_cmd->add_option("campaign", camp.campaign_file, "campaign file (TOML)")->required();
+  camp_cmd->add_option("--jobs", camp.jobs, "concurrent runs")->capture_default_str();
+  camp_cmd->add_option("--ranks-per-job", camp.ranks_per_job, "MPI ranks per run")->capture_default_str();
+  camp_cmd->add_flag("--fit", camp.fit, "fit the constitutive model to the collected table");
+  camp_cmd->add_flag("--plots", camp.plots, "draw the flow-curve figures");
+  camp_cmd->add_flag("--dry-run", camp.dry_run, "validate every point and print the plan");
+  camp_cmd->add_option("--emit", camp.emit, "render cluster job files: slurm, pbs or mpirun");
+  camp_cmd->add_option("--out", camp.emit_out, "folder for --emit");
+  camp_cmd->add_option("--progress-interval", camp.progress_interval_s, "seconds between progress lines");
+
   int code = 0;
   try {
     app.parse(cli_argc, argv);
-    if (*run_cmd) code = run_command(run, petsc_args);
+    if (*run_cmd) code = run_command(run);
     else if (*fit_cmd) code = world_rank() == 0 ? jamflow::model::fit_command(table, out_dir, fit_opts) : 0;
     else if (*diagram_cmd)
       code = world_rank() == 0 ? jamflow::model::diagram_command(fit_json, diagram_attraction, diagram_out, diagram_opts) : 0;
     else if (*collect_cmd) code = world_rank() == 0 ? jamflow::model::collect_command(run_dirs, std::cout) : 0;
-    else if (*fp_cmd) code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
+    else if (*camp_cmd) {
+      camp.jamflow_executable = std::filesystem::canonical("/proc/self/exe").string();
+      camp.petsc_options = petsc_args;
+      // The runner launches processes; one rank drives it.
+      code = world_rank() == 0 ? jamflow::campaign::campaign_command(camp) : 0;
+    } else if (*fp_cmd) code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
   } catch (const CLI::ParseError& e) {
     if (world_rank() == 0) code = app.exit(e);
     else code = e.get_exit_code();

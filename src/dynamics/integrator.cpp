@@ -32,6 +32,7 @@ Integrator::Integrator(Domain& d, VelocitySolver& s, pairs::InteractionModel& m,
 
 RebuildReport Integrator::rebuild(SimulationState& st, Repartition policy) {
   const double t0 = MPI_Wtime();
+  cached_valid_ = false;
   RebuildReport r = domain_.rebuild(st.le, st.particles, st.contacts,
                                     [this](double a, double b) { return model_.pair_range(a, b); }, policy);
   in_matrix_ = pairs::matrix_pairs(st.le, st.particles, domain_.pairs(), model_, domain_.list().skin());
@@ -75,7 +76,12 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   ParticleStore& s = st.particles;
   const double volume = st.le.box().volume();
   double tp = MPI_Wtime();
-  const auto p0 = pair_states(st);
+  // The corrector's final pair states of the previous step describe this configuration,
+  // unless a rebuild (new list) or an outside change happened since.
+  // (Contact blocks depend on kn through the dashpot, so a stiffness change invalidates.)
+  const bool cache_ok = cached_valid_ && cached_kn_ == model_.contact.kn;
+  const auto p0 = cache_ok ? std::move(cached_pairs_) : pair_states(st);
+  cached_valid_ = false;
   rep.seconds_pairs += MPI_Wtime() - tp;
   const Motion m0 = solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
   check_finite(m0, s.n_owned);
@@ -114,7 +120,9 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   std::vector<pairs::PairState> p2;
 
   if (settings_.method == config::IntegratorMethod::heun) {
+    solver_.system().reuse_preconditioner(true);
     const Motion m1 = solver_.solve(domain_, s, p1, st.contacts, model_, drive, volume, nullptr);
+    solver_.system().reuse_preconditioner(false);
     check_finite(m1, s.n_owned);
     rep.cg_iterations += m1.cg_iterations;
     rep.seconds_assembly += m1.seconds_assembly;
@@ -155,6 +163,10 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rebuild(st);
     rep.rebuilt = true;
     rep.seconds_rebuild = MPI_Wtime() - tr;
+  } else if (settings_.method == config::IntegratorMethod::heun) {
+    cached_pairs_ = std::move(p2);
+    cached_valid_ = true;
+    cached_kn_ = model_.contact.kn;
   }
   return rep;
 }

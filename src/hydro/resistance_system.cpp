@@ -109,9 +109,18 @@ void ResistanceSystem::apply_default_sub_pc() {
       PC sub_pc = nullptr;
       JF_PETSC(KSPGetPC(sub[k], &sub_pc));
       JF_PETSC(PCSetType(sub_pc, PCICC));
+      // Incomplete Cholesky of a block (non-M-)matrix can meet a non-positive pivot; the
+      // positive-definite shift keeps the preconditioner SPD (seen with ICC(1) on sheared
+      // N = 500 configurations: KSP_DIVERGED_INDEFINITE_PC).
+      JF_PETSC(PCFactorSetShiftType(sub_pc, MAT_SHIFT_POSITIVE_DEFINITE));
     }
   }
   sub_pc_configured_ = true;
+}
+
+void ResistanceSystem::reuse_preconditioner(bool reuse) {
+  require_matrix("reuse_preconditioner");
+  JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE));
 }
 
 void ResistanceSystem::set_rtol(double rtol) {

@@ -85,6 +85,9 @@ class Integrator {
   pairs::InteractionModel& model_;
   StepSettings settings_;
   std::vector<char> in_matrix_;
+  std::vector<pairs::PairState> cached_pairs_;  ///< pair states of the current configuration
+  bool cached_valid_ = false;
+  double cached_kn_ = 0.0;
 
   std::vector<pairs::PairState> pair_states(const SimulationState& state) const;
   double check_overlaps(const std::vector<pairs::PairState>& p) const;

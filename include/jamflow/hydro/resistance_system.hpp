@@ -105,6 +105,11 @@ class ResistanceSystem {
   MatrixTriplets gather_triplets(int root = 0) const;  // stored entries, sorted by (row, col)
   std::vector<double> gather_dense(int root = 0) const;  // row-major size x size on root, else empty
 
+  // Keep the current preconditioner through the next assemblies (true) or rebuild it after
+  // every assembly (false, the default). CG still converges to the tolerance with a
+  // preconditioner of a nearby matrix; the integrator reuses the predictor's for the corrector.
+  void reuse_preconditioner(bool reuse);
+
   // Setters; values given through the options database take precedence.
   void set_rtol(double rtol);
   void set_max_iterations(PetscInt max_it);
