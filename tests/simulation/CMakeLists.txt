@@ -1,1 +1,11 @@
 jamflow_add_gtest(NAME test_simulation SOURCES test_simulation.cpp LIBS jamflow::simulation RANKS 1 2 3)
+
+# Kill -9 in the middle of a run, restart, compare (bitwise on 1 rank, tolerance on 2).
+foreach(np 1 2)
+  add_test(NAME kill_restart_np${np}
+           COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/kill_restart.py $<TARGET_FILE:jamflow>
+                   ${PROJECT_SOURCE_DIR}/scenes/default.toml ${np} ${CMAKE_CURRENT_BINARY_DIR}/kill_restart_np${np}
+                   ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(kill_restart_np${np} PROPERTIES TIMEOUT 300 PROCESSORS ${np}
+                       ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "mpi")
+endforeach()

@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Kill -9 a run in the middle, restart it from its checkpoint, and compare with the
+uninterrupted run: bitwise on 1 rank, to solver tolerance on more.
+
+usage: kill_restart.py JAMFLOW SCENE RANKS WORKDIR [MPIEXEC]
+"""
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+jamflow, scene, ranks, work = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
+mpiexec = sys.argv[5] if len(sys.argv) > 5 else "mpiexec"
+overrides = ["--set", "shear.strain=0.1", "--set", "output.data_interval=0.005",
+             "--set", "output.checkpoint_interval=0.02", "--set", "output.snapshot_interval=0",
+             "--set", "output.checkpoint_wall_seconds=0"]
+
+
+def command(args):
+    base = [mpiexec, "--oversubscribe", "-np", str(ranks), jamflow] if ranks > 1 else [jamflow]
+    return base + args
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+straight, killed = os.path.join(work, "straight"), os.path.join(work, "killed")
+subprocess.run(command(["run", scene, "--out", straight, "--quiet"] + overrides), check=True)
+
+proc = subprocess.Popen(command(["run", scene, "--out", killed, "--quiet"] + overrides), start_new_session=True)
+checkpoint = os.path.join(killed, "checkpoint.h5")
+while not os.path.exists(checkpoint) and proc.poll() is None:
+    time.sleep(0.005)
+if proc.poll() is not None:
+    sys.exit("the run ended before it could be killed; make it longer")
+os.killpg(proc.pid, signal.SIGKILL)  # the whole process group: mpiexec and its ranks
+proc.wait()
+if os.path.exists(os.path.join(killed, "summary.json")):
+    sys.exit("summary.json exists after the kill: the run was not interrupted")
+print("killed at checkpoint; rows written so far:", len(rows(os.path.join(killed, "rheology.csv"))) - 1)
+
+subprocess.run(command(["run", "--restart", killed, "--quiet"]), check=True)
+a, b = rows(os.path.join(straight, "rheology.csv")), rows(os.path.join(killed, "rheology.csv"))
+if len(a) != len(b):
+    sys.exit(f"row counts differ: {len(a)} uninterrupted vs {len(b)} restarted")
+if ranks == 1:
+    if a != b:
+        bad = next(k for k in range(len(a)) if a[k] != b[k])
+        sys.exit(f"not bitwise identical from row {bad}: {a[bad][:5]} vs {b[bad][:5]}")
+    print(f"bitwise identical: {len(a) - 1} rows")
+else:
+    worst = 0.0
+    header = a[0]
+    for ra, rb in zip(a[1:], b[1:]):
+        for name in ("rate", "eta_r", "N1", "N2"):
+            k = header.index(name)
+            x, y = float(ra[k]), float(rb[k])
+            worst = max(worst, abs(x - y) / max(abs(x), 1e-12))
+    if worst > 1e-5:
+        sys.exit(f"restarted run differs by {worst:.3g} relative")
+    print(f"agree to {worst:.2g} relative over {len(a) - 1} rows")
