@@ -40,7 +40,7 @@ target_link_libraries(jamflow_predict_decomposition PRIVATE bench_decomposition_
                       CLI11::CLI11 fmt::fmt)
 target_compile_options(jamflow_predict_decomposition PRIVATE -Wall -Wextra -Wpedantic)
 if(JAMFLOW_BUILD_TESTS)
-  # parts_near vs ColumnDecomposition::ranks_near needs a 4-rank communicator. The MPI
+  # owners_near vs ColumnDecomposition::ranks_near needs a 4-rank communicator. The MPI
   # environment variable of tests/CMakeLists.txt is scoped to that directory: repeat it.
   set(JAMFLOW_MPI_TEST_ENV
       "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;OMPI_MCA_mpi_yield_when_idle=1;OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")

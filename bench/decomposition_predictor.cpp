@@ -8,23 +8,6 @@
 
 namespace jamflow::bench {
 
-void parts_near(const parallel::ColumnGrid& grid, const std::vector<int>& owners, const Vec3& x, double h,
-                std::vector<int>& out) {
-  // Same cell span as ColumnDecomposition::ranks_near: the half-open columns hit by the
-  // closed square [y-h, y+h] x [z-h, z+h], spans clamped to one period of the torus.
-  out.clear();
-  const int iy0 = static_cast<int>(std::floor((x.y - h) / grid.wy));
-  const int iy1 = static_cast<int>(std::floor((x.y + h) / grid.wy));
-  const int iz0 = static_cast<int>(std::floor((x.z - h) / grid.wz));
-  const int iz1 = static_cast<int>(std::floor((x.z + h) / grid.wz));
-  const int ny_span = std::min(iy1 - iy0, grid.ny - 1);
-  const int nz_span = std::min(iz1 - iz0, grid.nz - 1);
-  for (int dy = 0; dy <= ny_span; ++dy)
-    for (int dz = 0; dz <= nz_span; ++dz) out.push_back(owners[grid.index(iy0 + dy, iz0 + dz)]);
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-}
-
 namespace {
 
 void check_owner_table(const parallel::ColumnGrid& grid, const std::vector<int>& owners, int nparts) {
@@ -51,7 +34,7 @@ std::vector<PartStats> part_statistics(const parallel::ColumnGrid& grid, const s
   for (const Vec3& x : positions) {
     const int me = owners[grid.column_of(x)];
     ++stats[me].owned;
-    parts_near(grid, owners, x, h, near);
+    parallel::owners_near(grid, owners, x, h, near);
     for (int r : near) {
       if (r == me) continue;
       ++stats[r].ghosts;

@@ -12,12 +12,6 @@
 
 namespace jamflow::bench {
 
-/// Parts (sorted, unique) owning a column that overlaps the periodic square
-/// [y-h, y+h] x [z-h, z+h]: the rule of ColumnDecomposition::ranks_near, evaluated on a
-/// bare owner table so that any part count works without a communicator of that size.
-void parts_near(const parallel::ColumnGrid& grid, const std::vector<int>& owners, const Vec3& x, double h,
-                std::vector<int>& out);
-
 struct PartStats {
   std::size_t owned = 0;    ///< particles in the part's columns
   std::size_t ghosts = 0;   ///< particles of other parts the part receives

@@ -1,7 +1,7 @@
 // Tests of the decomposition predictor (bench/decomposition_predictor.hpp).
-// - parts_near agrees with ColumnDecomposition::ranks_near (the code the real halo uses) for
+// - parallel::owners_near (shared by the halo and the predictor) agrees with ColumnDecomposition::ranks_near (the code the real halo uses) for
 //   several 4-part owner tables on a 4-rank communicator (registered under mpiexec -np 4);
-// - parts_near agrees with a brute-force periodic interval-overlap test of every column;
+// - owners_near agrees with a brute-force periodic interval-overlap test of every column;
 // - ghost / partner / column counts of a two-stripe split of a particle lattice equal the
 //   counts derived by hand from the halo geometry;
 // - the summary and the ideal halo ratios reproduce hand-computed values.
@@ -69,7 +69,7 @@ TEST(PartsNear, MatchesColumnDecompositionRanksNear) {
     for (const Vec3& x : probe_points(grid, kBox))
       for (double h : kHalfWidths) {
         dec.ranks_near(x, h, expected);
-        bench::parts_near(grid, table, x, h, got);
+        parallel::owners_near(grid, table, x, h, got);
         ASSERT_EQ(got, expected) << "y=" << x.y << " z=" << x.z << " h=" << h;
       }
   }
@@ -96,7 +96,7 @@ TEST(PartsNear, MatchesBruteForceOverlapOfEveryColumn) {
           for (int iz = 0; iz < grid.nz; ++iz)
             if (interval_meets_cell(x.y, h, iy, grid.wy, kBox.ly) && interval_meets_cell(x.z, h, iz, grid.wz, kBox.lz))
               expected.insert(table[grid.index(iy, iz)]);
-        bench::parts_near(grid, table, x, h, got);
+        parallel::owners_near(grid, table, x, h, got);
         ASSERT_EQ(got, std::vector<int>(expected.begin(), expected.end())) << "y=" << x.y << " z=" << x.z << " h=" << h;
       }
 }

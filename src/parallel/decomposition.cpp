@@ -58,19 +58,24 @@ void ColumnDecomposition::assign_owners(std::vector<int> owners) {
   owner_ = std::move(owners);
 }
 
-void ColumnDecomposition::ranks_near(const Vec3& x, double h, std::vector<int>& out) const {
+void owners_near(const ColumnGrid& grid, const std::vector<int>& owners, const Vec3& x, double h,
+                 std::vector<int>& out) {
   out.clear();
-  const int iy0 = static_cast<int>(std::floor((x.y - h) / grid_.wy));
-  const int iy1 = static_cast<int>(std::floor((x.y + h) / grid_.wy));
-  const int iz0 = static_cast<int>(std::floor((x.z - h) / grid_.wz));
-  const int iz1 = static_cast<int>(std::floor((x.z + h) / grid_.wz));
+  const int iy0 = static_cast<int>(std::floor((x.y - h) / grid.wy));
+  const int iy1 = static_cast<int>(std::floor((x.y + h) / grid.wy));
+  const int iz0 = static_cast<int>(std::floor((x.z - h) / grid.wz));
+  const int iz1 = static_cast<int>(std::floor((x.z + h) / grid.wz));
   // Clamp the spans to one period: a wider square covers every column anyway.
-  const int ny_span = std::min(iy1 - iy0, grid_.ny - 1);
-  const int nz_span = std::min(iz1 - iz0, grid_.nz - 1);
+  const int ny_span = std::min(iy1 - iy0, grid.ny - 1);
+  const int nz_span = std::min(iz1 - iz0, grid.nz - 1);
   for (int dy = 0; dy <= ny_span; ++dy)
-    for (int dz = 0; dz <= nz_span; ++dz) out.push_back(owner_[grid_.index(iy0 + dy, iz0 + dz)]);
+    for (int dz = 0; dz <= nz_span; ++dz) out.push_back(owners[grid.index(iy0 + dy, iz0 + dz)]);
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+void ColumnDecomposition::ranks_near(const Vec3& x, double h, std::vector<int>& out) const {
+  owners_near(grid_, owner_, x, h, out);
 }
 
 double load_imbalance(MPI_Comm comm, double local_load) {

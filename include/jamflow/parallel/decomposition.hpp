@@ -67,6 +67,13 @@ class ColumnDecomposition {
   std::vector<int> owner_;
 };
 
+/// The owners (sorted, unique) of the columns of `grid` that overlap the square
+/// [y-h, y+h] x [z-h, z+h] of the periodic y-z plane, from an owner table: the rule by which
+/// ghosts are sent (ColumnDecomposition::ranks_near) and by which the partition predictor
+/// counts them. Spans are clamped to one period of the torus.
+void owners_near(const ColumnGrid& grid, const std::vector<int>& owners, const Vec3& x, double h,
+                 std::vector<int>& out);
+
 /// Load imbalance max/mean of a per-rank quantity (collective). 1 is perfect balance.
 double load_imbalance(MPI_Comm comm, double local_load);
 

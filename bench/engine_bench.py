@@ -1,0 +1,140 @@
+#!/usr/bin/python3
+"""Engine benchmarks: cost per step and per unit strain, and speed against error.
+
+  engine_bench.py steps  --jamflow J --out bench/results/engine_steps   [--ranks 1 2] [--n 500 2000] [--stress 1 50]
+  engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
+
+`steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
+configuration; reports wall time per step and per unit strain, steps per strain, CG
+iterations per step and the phase split from timings.json.
+`error`: the same scene with one accuracy setting changed at a time (disp_max, CG tolerance,
+lubrication cut-off, squeeze-only lubrication), each compared with a tight reference run
+(disp_max 2.5e-4, rtol 1e-10): cost per strain and the difference of the time-averaged eta_r
+over the same strain window. Results as CSV + markdown with machine, command, ranks, date.
+"""
+import argparse
+import csv
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+
+
+def run(jamflow, ranks, out, sets, petsc=()):
+    cmd = ([jamflow] if ranks == 1 else ["mpiexec", "--oversubscribe", "-np", str(ranks), jamflow])
+    cmd += ["run", os.path.join(ROOT, "scenes", "validation.toml"), "--out", out, "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
+    if petsc:
+        cmd += ["--"] + list(petsc)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    subprocess.run(cmd, check=True, env=env)
+    with open(os.path.join(out, "timings.json")) as f:
+        t = json.load(f)
+    with open(os.path.join(out, "rheology.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return t, rows, " ".join(cmd)
+
+
+def mean_eta(rows, strain_from):
+    """Time-averaged eta_r = stress * dt_total / d_strain over rows past strain_from."""
+    sel = [r for r in rows if float(r["strain"]) >= strain_from - 1e-12]
+    ds = float(sel[-1]["strain"]) - float(sel[0]["strain"])
+    dt = float(sel[-1]["time"]) - float(sel[0]["time"])
+    return float(sel[0]["stress"]) * dt / ds
+
+
+def machine():
+    load = os.getloadavg()
+    return f"{platform.node()} ({os.cpu_count()} cores, {platform.machine()}, load {load[0]:.1f} at start)"
+
+
+def write(out, name, header, table, commands, note):
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, name + ".csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(table)
+    with open(os.path.join(out, name + ".md"), "w") as f:
+        f.write(f"# {name}\n\nMachine: {machine()}. Date: {datetime.date.today()}.\n\n{note}\n\n")
+        f.write("| " + " | ".join(header) + " |\n|" + "---|" * len(header) + "\n")
+        for row in table:
+            f.write("| " + " | ".join(str(c) for c in row) + " |\n")
+        f.write("\nCommands:\n\n```\n" + "\n".join(commands) + "\n```\n")
+
+
+def steps(args):
+    header = ["N", "stress", "ranks", "steps", "strain", "s_per_step", "s_per_strain", "steps_per_strain",
+              "cg_per_step", "assembly_s", "solve_s", "pairs_s", "stress_s", "rebuild_s"]
+    table, commands = [], []
+    for n in args.n:
+        for stress in args.stress:
+            for ranks in args.ranks:
+                out = os.path.join(args.work, f"steps_N{n}_s{stress}_np{ranks}")
+                t, rows, cmd = run(args.jamflow, ranks, out, [f"particles.count={n}", f"shear.stress={stress}",
+                                                              f"shear.strain={args.strain}", "output.data_interval=0.01",
+                                                              "output.checkpoint_interval=0"])
+                commands.append(cmd)
+                s = t["seconds"]
+                strain = float(rows[-1]["strain"])
+                loop = s["total"] - s["output"]
+                table.append([n, stress, ranks, t["steps"], f"{strain:.3g}", f"{loop / t['steps']:.4f}",
+                              f"{loop / strain:.1f}", f"{t['steps'] / strain:.0f}", f"{t['cg_iterations'] / t['steps']:.1f}",
+                              f"{s['assembly']:.2f}", f"{s['solve']:.2f}", f"{s['pairs']:.2f}", f"{s['stress']:.2f}",
+                              f"{s['rebuild']:.2f}"])
+                print(table[-1], flush=True)
+    write(args.out, "engine_steps", header, table, commands,
+          f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, rtol 1e-8, from the generated "
+          f"configuration (seed 1), strain {args.strain}. Per-step times exclude output evaluations; the "
+          f"first strain units after start-up are not steady state, so steps/strain is indicative.")
+
+
+def error(args):
+    base = [f"particles.count={args.n[0]}", f"shear.stress={args.stress[0]}", f"shear.strain={args.strain}",
+            "output.data_interval=0.01", "output.checkpoint_interval=0"]
+    variants = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.5e-4", "solver.ksp_rtol=1e-10"]),
+                ("default (disp_max 1e-3, rtol 1e-8)", []),
+                ("disp_max 2e-3", ["integrator.disp_max=2e-3"]),
+                ("disp_max 4e-3", ["integrator.disp_max=4e-3"]),
+                ("rtol 1e-6", ["solver.ksp_rtol=1e-6"]),
+                ("rtol 1e-4", ["solver.ksp_rtol=1e-4"]),
+                ("lubrication cut-off 0.25", ["lubrication.max_gap=0.25"]),
+                ("squeeze-only lubrication", ["lubrication.model=\"normal\""]),
+                ("Euler, disp_max 1e-3", ["integrator.method=\"euler\""])]
+    header = ["variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff"]
+    table, commands, ref = [], [], None
+    for k, (name, sets) in enumerate(variants):
+        out = os.path.join(args.work, f"error_{k}")
+        t, rows, cmd = run(args.jamflow, 1, out, base + sets)
+        commands.append(cmd)
+        strain = float(rows[-1]["strain"])
+        eta = mean_eta(rows, 0.5 * strain)
+        ref = eta if ref is None else ref
+        loop = t["seconds"]["total"] - t["seconds"]["output"]
+        table.append([name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
+                      f"{eta:.5g}", f"{abs(eta - ref) / ref:.2e}"])
+        print(table[-1], flush=True)
+    write(args.out, "speed_vs_error", header, table, commands,
+          f"N = {args.n[0]}, phi = 0.56, sigma = {args.stress[0]} sigma0, F_A = 0, 1 rank; strain {args.strain} from "
+          f"the same generated configuration; eta_r is time-averaged over the second half of the strain window, "
+          f"the difference is relative to the reference row. Trajectories of different settings separate "
+          f"chaotically, so differences far below the run-to-run scatter of steady-state averages are not "
+          f"resolved by this short window.")
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if __name__ == "__main__":
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("what", choices=["steps", "error"])
+    p.add_argument("--jamflow", required=True)
+    p.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
+    p.add_argument("--work", default="/tmp/jamflow_bench")
+    p.add_argument("--n", type=int, nargs="+", default=[500])
+    p.add_argument("--stress", type=float, nargs="+", default=[1.0])
+    p.add_argument("--ranks", type=int, nargs="+", default=[1])
+    p.add_argument("--strain", type=float, default=0.1)
+    a = p.parse_args()
+    steps(a) if a.what == "steps" else error(a)
