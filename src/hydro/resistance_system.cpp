@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numeric>
 #include <sstream>
@@ -85,8 +86,29 @@ void ResistanceSystem::configure_ksp() {
   JF_PETSC(PetscOptionsHasName(nullptr, prefix_.empty() ? nullptr : prefix_.c_str(), "-ksp_norm_type",
                                &norm_given));
   if (std::strcmp(type, KSPPREONLY) == 0 && !norm_given) JF_PETSC(KSPSetNormType(ksp_, KSP_NORM_NONE));
+  if (fallback_active_) JF_PETSC(PCSetType(pc, PCPBJACOBI));
   if (matrix_ != nullptr) JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
   sub_pc_configured_ = false;
+}
+
+bool ResistanceSystem::switch_to_fallback_pc() {
+  // An incomplete factorisation can break down on an SPD matrix (non-positive pivot, or
+  // an indefinite preconditioner): point-block Jacobi cannot, because the diagonal 6x6
+  // blocks of an SPD matrix are SPD. The switch is sticky for this system.
+  if (fallback_active_) return false;
+  fallback_active_ = true;
+  ++fallbacks_;
+  PC pc = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  JF_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
+  JF_PETSC(PCSetType(pc, PCPBJACOBI));
+  JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (rank == 0)
+    std::fprintf(stderr, "jamflow: warning: the preconditioner broke down (indefinite); continuing with "
+                         "point-block Jacobi (-pc_type pbjacobi) for this run\n");
+  return true;
 }
 
 void ResistanceSystem::apply_default_sub_pc() {
@@ -120,7 +142,7 @@ void ResistanceSystem::apply_default_sub_pc() {
 
 void ResistanceSystem::reuse_preconditioner(bool reuse) {
   require_matrix("reuse_preconditioner");
-  JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE));
+  JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse && !fallback_active_ ? PETSC_TRUE : PETSC_FALSE));
 }
 
 void ResistanceSystem::set_rtol(double rtol) {
@@ -358,6 +380,13 @@ SolveStats ResistanceSystem::solve(const double* rhs_local, double* x_local, int
   JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
   const double t0 = MPI_Wtime();
   JF_PETSC(KSPSolve(ksp_, rhs_, x));
+  KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+  JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
+  if ((reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_PC_FAILED) && switch_to_fallback_pc()) {
+    JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
+    if (!has_guess) JF_PETSC(VecZeroEntries(x));
+    JF_PETSC(KSPSolve(ksp_, rhs_, x));  // the same solve, converged or reported below
+  }
   const double seconds = MPI_Wtime() - t0;
   SolveStats stats = finish_solve(rhs_, x, seconds);
   copy_from_vec(x, x_local);

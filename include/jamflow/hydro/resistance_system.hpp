@@ -123,12 +123,16 @@ class ResistanceSystem {
   std::string pc_type() const;
   std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
   int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
+  // How often an incomplete factorisation broke down and the solve was redone with the
+  // always-SPD point-block Jacobi fallback (sticky for the rest of the run).
+  int preconditioner_fallbacks() const { return fallbacks_; }
 
  private:
   void build_matrix();
   void insert_structural_zeros();
   void configure_ksp();
   void apply_default_sub_pc();
+  bool switch_to_fallback_pc();
   void require_matrix(const char* caller) const;
   Vec slot_vector(int slot, bool* has_guess);
   SolveStats finish_solve(Vec rhs, Vec x, double seconds) const;
@@ -145,6 +149,8 @@ class ResistanceSystem {
   PetscInt first_block_ = 0;
   std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
   bool is_sbaij_ = false;
+  bool fallback_active_ = false;
+  int fallbacks_ = 0;
   bool assembling_ = false;
   bool assembled_ = false;
   bool sub_pc_configured_ = false;  // default ICC(0) sub-PC applied to the current KSP
