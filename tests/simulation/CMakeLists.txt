@@ -9,3 +9,5 @@ foreach(np 1 2)
   set_tests_properties(kill_restart_np${np} PROPERTIES TIMEOUT 300 PROCESSORS ${np}
                        ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "mpi")
 endforeach()
+
+jamflow_add_gtest(NAME test_solver_fallback SOURCES test_solver_fallback.cpp LIBS jamflow::simulation)

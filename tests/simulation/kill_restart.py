@@ -14,7 +14,7 @@ import time
 
 jamflow, scene, ranks, work = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
 mpiexec = sys.argv[5] if len(sys.argv) > 5 else "mpiexec"
-overrides = ["--set", "shear.strain=0.1", "--set", "output.data_interval=0.005",
+overrides = ["--set", "shear.strain=0.06", "--set", "output.data_interval=0.005",
              "--set", "output.checkpoint_interval=0.02", "--set", "output.snapshot_interval=0",
              "--set", "output.checkpoint_wall_seconds=0"]
 

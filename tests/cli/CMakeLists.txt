@@ -1,0 +1,10 @@
+# Bad input -> one line naming the key, exit 2; a failed run -> exit 3 with its checkpoint kept.
+add_test(NAME cli_errors COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_errors.py
+         $<TARGET_FILE:jamflow> ${PROJECT_SOURCE_DIR}/scenes/default.toml ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
+set_tests_properties(cli_errors PROPERTIES TIMEOUT 300 ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "unit")
+
+# The default scene (README) runs and prints its result.
+add_test(NAME default_scene COMMAND $<TARGET_FILE:jamflow> run ${PROJECT_SOURCE_DIR}/scenes/default.toml
+         --out ${CMAKE_CURRENT_BINARY_DIR}/default_scene)
+set_tests_properties(default_scene PROPERTIES TIMEOUT 120 ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "unit"
+                     PASS_REGULAR_EXPRESSION "flowing: stress 5 sigma0")

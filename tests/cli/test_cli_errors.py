@@ -1,0 +1,43 @@
+#!/usr/bin/python3
+"""Bad input to `jamflow run` gets ONE line on stderr naming the key (and the allowed range)
+and exit code 2; nothing is left behind as a finished run.  usage: test_cli_errors.py JAMFLOW SCENE WORKDIR"""
+import os
+import shutil
+import subprocess
+import sys
+
+jamflow, scene, work = sys.argv[1], sys.argv[2], sys.argv[3]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(work)
+cases = [
+    (["run", os.path.join(work, "missing.toml")], "cannot read"),
+    (["run", scene, "--set", "particles.volume_fraction=0.7"], "particles.volume_fraction"),
+    (["run", scene, "--set", "contact.kn=-5"], "contact.kn"),
+    (["run", scene, "--set", "repulsion.debye_length=-0.1"], "repulsion.debye_length"),
+    (["run", scene, "--set", "particles.colour=3"], "particles.colour"),
+    (["run", scene, "--set", "shear.stress"], "missing '='"),
+    (["run", scene, "--set", "particles.count=12"], "box edge"),  # box too small for the pair range
+    (["run", "--restart", os.path.join(work, "nowhere")], "cannot read"),
+]
+failures = 0
+# A run that fails (overlap blow-up: contacts far too soft for the stress) exits 3 with a
+# one-line diagnosis, writes failure.json, keeps its last checkpoint and no summary.
+blow = os.path.join(work, "blowup")
+p = subprocess.run([jamflow, "run", scene, "--set", 'contact.stiffness="fixed"', "--set", "contact.kn=20",
+                    "--set", "shear.stress=200", "--set", "particles.volume_fraction=0.6", "--set", "shear.strain=0.5",
+                    "--set", "output.checkpoint_interval=0.01", "--out", blow, "--quiet"], capture_output=True, text=True)
+lines = [l for l in p.stderr.splitlines() if l.strip()]
+ok = (p.returncode == 3 and len(lines) == 1 and "overlap blow-up" in lines[0]
+      and os.path.exists(os.path.join(blow, "failure.json")) and os.path.exists(os.path.join(blow, "checkpoint.h5"))
+      and not os.path.exists(os.path.join(blow, "summary.json"))
+      and not any(f.endswith(".tmp") for f in os.listdir(blow)))
+print(("ok   " if ok else "FAIL ") + f"overlap blow-up -> exit {p.returncode}: {p.stderr.strip()!r}")
+failures += not ok
+for k, (args, expected) in enumerate(cases):
+    out = os.path.join(work, f"case{k}")
+    p = subprocess.run([jamflow] + args + ["--out", out, "--quiet"], capture_output=True, text=True)
+    lines = [l for l in p.stderr.splitlines() if l.strip()]
+    ok = p.returncode == 2 and len(lines) == 1 and expected in lines[0] and not os.path.exists(os.path.join(out, "summary.json"))
+    print(("ok   " if ok else "FAIL ") + " ".join(args[1:]) + f" -> exit {p.returncode}: {p.stderr.strip()!r}")
+    failures += not ok
+sys.exit(1 if failures else 0)
