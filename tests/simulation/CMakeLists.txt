@@ -11,3 +11,4 @@ foreach(np 1 2)
 endforeach()
 
 jamflow_add_gtest(NAME test_solver_fallback SOURCES test_solver_fallback.cpp LIBS jamflow::simulation)
+jamflow_add_gtest(NAME test_flow_state_statistics SOURCES test_flow_state_statistics.cpp LIBS jamflow::simulation)

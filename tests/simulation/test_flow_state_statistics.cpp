@@ -1,0 +1,94 @@
+// Flow-state detection and steady-state statistics on synthetic histories with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "jamflow/simulation/flow_state.hpp"
+#include "jamflow/simulation/statistics.hpp"
+
+using namespace jamflow::simulation;
+
+namespace {
+FlowStateCriteria defaults() { return FlowStateCriteria{}; }  // 0.01, 0.01, 50, 10, 0.5
+}
+
+TEST(FlowState, SteadyFlowIsNeverArrested) {
+  const double sigma = 2.0, rate = sigma / 1000.0;  // eta_r = 1000 < rest_time/rest_strain = 5000
+  FlowStateDetector d(defaults(), sigma);
+  for (double t = 0; t < 1000; t += 0.5) d.record(t, rate * t, rate);
+  EXPECT_FALSE(d.arrested(0.0).has_value());
+}
+
+TEST(FlowState, DecayingRateIsArrestedOnceTheWindowHasPassed) {
+  const double sigma = 0.05, window = 50.0 / sigma;  // 1000 time units
+  FlowStateDetector d(defaults(), sigma);
+  double strain = 0.0, t = 0.0;
+  const double r0 = 1e-3;
+  bool arrested_early = false;
+  for (; t < 3 * window; t += 1.0) {
+    const double r = r0 * std::exp(-t / 20.0);
+    strain += r * 1.0;
+    d.record(t, strain, r);
+    if (t < window && d.arrested(0.0)) arrested_early = true;
+  }
+  EXPECT_FALSE(arrested_early) << "no verdict before one full window";
+  auto v = d.arrested(0.0);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(*v, FlowState::unyielded);  // low stress
+}
+
+TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
+  const double sigma = 50.0;
+  FlowStateDetector d(defaults(), sigma);
+  for (double t = 0; t < 10; t += 0.01) d.record(t, 0.5 * (1 - std::exp(-t)), 0.5 * std::exp(-t) * (t < 5 ? 1 : 1e-3));
+  ASSERT_TRUE(d.arrested(0.9).has_value());
+  EXPECT_EQ(*d.arrested(0.9), FlowState::shear_jammed);
+  EXPECT_EQ(*d.arrested(0.1), FlowState::unyielded);  // no frictional network
+}
+
+TEST(FlowState, SerialiseRestoreGivesTheSameVerdicts) {
+  FlowStateDetector a(defaults(), 1.0), b(defaults(), 1.0);
+  for (double t = 0; t < 200; t += 0.7) a.record(t, 0.1 * (1 - std::exp(-t / 10)), 0.01 * std::exp(-t / 10));
+  b.restore(a.serialise());
+  EXPECT_EQ(a.arrested(0.0).has_value(), b.arrested(0.0).has_value());
+  a.record(201, 0.1, 1e-9);
+  b.record(201, 0.1, 1e-9);
+  EXPECT_EQ(a.serialise(), b.serialise());
+}
+
+TEST(Statistics, BlockAveragesAndErrorsMatchAHandComputation) {
+  // Rows every 0.1 strain; time advances so that the block rates are known exactly.
+  std::vector<RheologyRow> rows;
+  const double rates[] = {1.0, 2.0, 1.0, 2.0};  // one rate per block after the transient
+  RheologyRow r;
+  r.stress = 4.0;
+  rows.push_back(r);  // strain 0
+  // transient: 2 rows up to strain 0.2 (transient 1/3 of 0.6)
+  for (int k = 1; k <= 2; ++k) {
+    r.strain = 0.1 * k;
+    r.time += 0.1;
+    r.rate = 1.0;
+    r.N2 = -100;  // must not enter the averages
+    rows.push_back(r);
+  }
+  for (int b = 0; b < 4; ++b) {
+    r.strain += 0.1;
+    r.time += 0.1 / rates[b];
+    r.rate = rates[b];
+    r.N2 = -1.0 - b;
+    r.eta_contact = 3.0 / rates[b];  // contact stress 3 in this block
+    rows.push_back(r);
+  }
+  SteadyState s = steady_state(rows, 1.0 / 3.0, 4);
+  EXPECT_EQ(s.rows_used, 4);
+  EXPECT_EQ(s.blocks, 2);  // at most rows/2 blocks
+  // Two blocks of two rows: rates (0.2/(0.1+0.05)) = 4/3 each; eta = 4/(4/3) = 3.
+  EXPECT_NEAR(s.rate.mean, 4.0 / 3.0, 1e-12);
+  EXPECT_NEAR(s.rate.stderr, 0.0, 1e-12);
+  EXPECT_NEAR(s.eta_r.mean, 3.0, 1e-12);
+  // N2 block means -1.5 and -3.5: mean -2.5, stderr = std/sqrt(2) = sqrt(2)/sqrt(2) = 1.
+  EXPECT_NEAR(s.N2.mean, -2.5, 1e-12);
+  EXPECT_NEAR(s.N2.stderr, 1.0, 1e-12);
+  // contact stress 3 per block, rate 4/3: eta_contact = 9/4.
+  EXPECT_NEAR(s.eta_contact.mean, 9.0 / 4.0, 1e-12);
+}
