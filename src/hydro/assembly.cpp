@@ -41,13 +41,14 @@ void assemble_resistance(ResistanceSystem& sys, const ParticleStore& s, const st
   sys.begin_assembly();
   for (const auto& p : ps) {
     if (!(p.lubricated || p.contact)) continue;
+    const interactions::PairBlocks blocks = p.blocks();
     if (p.i < s.n_owned) {
-      add_to(diag[p.i], p.blocks.ii);
-      sys.add_block(static_cast<PetscInt>(block[p.i]), static_cast<PetscInt>(block[p.j]), p.blocks.ij);
+      add_to(diag[p.i], blocks.ii);
+      sys.add_block(static_cast<PetscInt>(block[p.i]), static_cast<PetscInt>(block[p.j]), blocks.ij);
     }
     if (p.j < s.n_owned) {
-      add_to(diag[p.j], p.blocks.jj);
-      sys.add_block(static_cast<PetscInt>(block[p.j]), static_cast<PetscInt>(block[p.i]), p.blocks.ji);
+      add_to(diag[p.j], blocks.jj);
+      sys.add_block(static_cast<PetscInt>(block[p.j]), static_cast<PetscInt>(block[p.i]), blocks.ji);
     }
   }
   for (std::size_t i = 0; i < s.n_owned; ++i)

@@ -48,7 +48,8 @@ std::vector<PairState> evaluate_pairs(const LeesEdwards& le, const ParticleStore
                                       const std::vector<char>& in_matrix, const InteractionModel& m) {
   CoefficientCache bare;
   const interactions::GapFactors dashpot = interactions::dashpot_factors(m.contact, m.lubrication);
-  std::vector<PairState> out(list.size());
+  std::vector<PairState> out;
+  out.resize(list.size());
   for (std::size_t k = 0; k < list.size(); ++k) {
     PairState& p = out[k];
     p.i = list[k].i;
@@ -75,8 +76,7 @@ std::vector<PairState> evaluate_pairs(const LeesEdwards& le, const ParticleStore
       const auto factors = p.contact ? dashpot : interactions::lubrication_factors(p.h, m.regularisation);
       p.coef = interactions::scale(bare.get(ai, aj), factors);
       // At contact the dashpot always has the full (tangential) structure.
-      p.blocks = interactions::pair_resistance(
-          p.coef, p.n, p.contact ? interactions::LubricationModel::tangential : m.lubrication);
+      p.resistance_model = p.contact ? interactions::LubricationModel::tangential : m.lubrication;
     }
   }
   return out;
@@ -113,7 +113,7 @@ ForceTerms evaluate_forces(const ParticleStore& s, const std::vector<PairState>&
       // The dashpot resists the FULL relative motion; its affine part is a rate-1 force
       // (method 3.3), evaluated with the full blocks (translation-invariant: A11 = -A12).
       const AffinePair aff = unit_affine(p);
-      add_pair(f.flow, p, s.n_owned, interactions::resistive_forces(p.blocks, Vec3{}, aff.omega, aff.du, aff.omega));
+      add_pair(f.flow, p, s.n_owned, interactions::resistive_forces(p.blocks(), Vec3{}, aff.omega, aff.du, aff.omega));
       const interactions::ContactHistory* h = contacts.find({s.gid[p.i], s.gid[p.j]});
       if (!h) throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
                                      std::to_string(s.gid[p.j]) + ")");

@@ -31,7 +31,7 @@ VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::
     } else if (p.contact) {
       // Dashpot force on i from the full relative motion (non-affine + affine), method 3.3/7.
       const Vec3 du_aff = LeesEdwards::affine_relative_velocity(p.r, affine_rate);
-      const auto f = interactions::resistive_forces(p.blocks, u[p.i], w[p.i] + omega_inf, u[p.j] + du_aff,
+      const auto f = interactions::resistive_forces(p.blocks(), u[p.i], w[p.i] + omega_inf, u[p.j] + du_aff,
                                                     w[p.j] + omega_inf);
       add_split(out.dashpot, p, s.n_owned, interactions::pair_force_stress(p.r, f.fi),
                 interactions::contact_stress_split(s.radius[p.i], s.radius[p.j]));

@@ -23,7 +23,12 @@ struct PairState {
   bool contact = false;        ///< h <= 0: spring + dashpot
   bool conservative = false;   ///< within the range of repulsion and/or attraction
   interactions::ResistanceCoefficients coef;  ///< scaled: lubrication or dashpot factors
-  interactions::PairBlocks blocks;            ///< valid if lubricated || contact
+  interactions::LubricationModel resistance_model = interactions::LubricationModel::none;
+
+  /// The pair's 6x6 resistance blocks (valid if lubricated || contact). Computed on demand
+  /// from coef and n: storing them would make every pair state ~1.5 kB and the pair pass
+  /// memory-bound.
+  interactions::PairBlocks blocks() const { return interactions::pair_resistance(coef, n, resistance_model); }
 };
 
 /// Geometry and activation of every listed pair. `in_matrix[k]` says whether pair k has a
