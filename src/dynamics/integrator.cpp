@@ -196,26 +196,35 @@ Motion Integrator::evaluate(const SimulationState& st, const ShearDrive& drive, 
 Observables Integrator::observe(const SimulationState& st) const {
   const auto p = pair_states(st);
   const ParticleStore& s = st.particles;
+  // Pairs "in contact" in the two-state picture of Wyart & Cates: touching (frictional
+  // when mu > 0) or held apart by the repulsive layer, surface gap below twice the Debye
+  // length. f = frictional / (touching + near), so f ~ 0 when repulsion keeps particles
+  // apart and f -> 1 when the load pushes them into contact (docs/flow-states.md).
+  const double near_gap = 2.0 * model_.debye_length;
   double local_max[2] = {0.0, -1e300}, global_max[2];
-  double local_sum[2] = {0.0, 0.0}, global_sum[2];
+  double local_sum[3] = {0.0, 0.0, 0.0}, global_sum[3];
   for (const auto& q : p) {
     local_max[1] = std::max(local_max[1], -q.h);  // max of -h = -(min h)
-    if (!q.contact) continue;
-    local_max[0] = std::max(local_max[0], -q.gap);
-    if (q.i >= s.n_owned) continue;  // count each contact once: on the owner of i
-    local_sum[0] += 1.0;
-    const auto* h = st.contacts.find({s.gid[q.i], s.gid[q.j]});
-    if (h && (h->state == interactions::ContactState::sticking || h->state == interactions::ContactState::sliding))
-      local_sum[1] += 1.0;
+    if (q.contact) local_max[0] = std::max(local_max[0], -q.gap);
+    if (q.i >= s.n_owned) continue;  // count each pair once: on the owner of i
+    if (q.contact) {
+      local_sum[0] += 1.0;
+      const auto* h = st.contacts.find({s.gid[q.i], s.gid[q.j]});
+      if (h && (h->state == interactions::ContactState::sticking || h->state == interactions::ContactState::sliding))
+        local_sum[1] += 1.0;
+    } else if (q.gap < near_gap) {
+      local_sum[2] += 1.0;
+    }
   }
   MPI_Allreduce(local_max, global_max, 2, MPI_DOUBLE, MPI_MAX, domain_.comm());
-  MPI_Allreduce(local_sum, global_sum, 2, MPI_DOUBLE, MPI_SUM, domain_.comm());
+  MPI_Allreduce(local_sum, global_sum, 3, MPI_DOUBLE, MPI_SUM, domain_.comm());
   Observables o;
   o.max_overlap = global_max[0];
   o.min_gap = -global_max[1];
   const double n = static_cast<double>(domain_.global_particles());
   o.contacts_per_particle = n > 0 ? 2.0 * global_sum[0] / n : 0.0;
-  o.frictional_fraction = global_sum[0] > 0 ? global_sum[1] / global_sum[0] : 0.0;
+  const double close = global_sum[0] + global_sum[2];
+  o.frictional_fraction = close > 0 ? global_sum[1] / close : 0.0;
   return o;
 }
 

@@ -55,6 +55,7 @@ VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, double 
 void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix) {
   const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
   system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols);
+  assembler_.prepare(system_, s, d.pairs(), in_matrix, d.block_index());
   // The numbering changed with the rebuild: old solutions are no longer good guesses.
   system_.clear_warm_starts();
 }
@@ -64,7 +65,7 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
                              const ShearDrive& drive, double volume, stress::StressBreakdown* breakdown) {
   Motion mo;
   double t0 = MPI_Wtime();
-  hydro::assemble_resistance(system_, s, ps, d.block_index(), m.drag);
+  assembler_.assemble(system_, s, ps, m.drag);
   const pairs::ForceTerms f = pairs::evaluate_forces(s, ps, contacts, m);
   const std::size_t n6 = 6 * s.n_owned;
   double t1 = MPI_Wtime();

@@ -22,38 +22,77 @@ std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& s, const
   return cols;
 }
 
-void assemble_resistance(ResistanceSystem& sys, const ParticleStore& s, const std::vector<pairs::PairState>& ps,
-                         const std::vector<std::int64_t>& block, double drag) {
-  // Diagonal blocks are summed locally first: one add_block per owned particle.
-  std::vector<Block6> diag(s.n_owned);
+void ResistanceAssembler::prepare(const ResistanceSystem& sys, const ParticleStore& s,
+                                  const std::vector<neighbour::Pair>& list, const std::vector<char>& in_matrix,
+                                  const std::vector<std::int64_t>& block) {
+  auto slot = [&](std::size_t a, std::size_t b) {
+    return sys.structure_slot(static_cast<PetscInt>(block[a]), static_cast<PetscInt>(block[b]));
+  };
+  diag_.resize(s.n_owned);
+  for (std::size_t i = 0; i < s.n_owned; ++i) diag_[i] = slot(i, i);
+  const std::size_t n = list.size();
+  slot_ii_.assign(n, kNone);
+  slot_ij_.assign(n, kNone);
+  slot_ji_.assign(n, kNone);
+  slot_jj_.assign(n, kNone);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!in_matrix[k]) continue;
+    const auto i = list[k].i, j = list[k].j;
+    if (i < s.n_owned) {
+      slot_ii_[k] = diag_[i];
+      slot_ij_[k] = slot(i, j);
+    }
+    if (j < s.n_owned) {
+      slot_jj_[k] = diag_[j];
+      slot_ji_[k] = slot(j, i);
+    }
+  }
+  values_.assign(36 * sys.structure_blocks(), 0.0);
+}
+
+void ResistanceAssembler::assemble(ResistanceSystem& sys, const ParticleStore& s,
+                                   const std::vector<pairs::PairState>& ps, double drag) {
+  std::fill(values_.begin(), values_.end(), 0.0);
+  auto add = [this](std::size_t slot, const Block6& b) {
+    double* v = values_.data() + 36 * slot;
+    for (int k = 0; k < 36; ++k) v[k] += b[k];
+  };
   for (std::size_t i = 0; i < s.n_owned; ++i) {
-    diag[i].fill(0.0);
     // One-body Stokes drag per 6 pi eta0: a for translation, (4/3) a^3 for rotation (method 2.4).
+    double* v = values_.data() + 36 * diag_[i];
     const double a = s.radius[i];
     for (int k = 0; k < 3; ++k) {
-      diag[i][k * 6 + k] = drag * a;
-      diag[i][(k + 3) * 6 + k + 3] = drag * (4.0 / 3.0) * a * a * a;
+      v[k * 6 + k] += drag * a;
+      v[(k + 3) * 6 + k + 3] += drag * (4.0 / 3.0) * a * a * a;
     }
   }
-  auto add_to = [](Block6& acc, const Block6& b) {
-    for (int k = 0; k < 36; ++k) acc[k] += b[k];
-  };
-  sys.begin_assembly();
-  for (const auto& p : ps) {
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    const auto& p = ps[k];
     if (!(p.lubricated || p.contact)) continue;
-    const interactions::PairBlocks blocks = p.blocks();
-    if (p.i < s.n_owned) {
-      add_to(diag[p.i], blocks.ii);
-      sys.add_block(static_cast<PetscInt>(block[p.i]), static_cast<PetscInt>(block[p.j]), blocks.ij);
+    const interactions::PairBlocks b = p.blocks();
+    if (slot_ij_[k] != kNone) {
+      add(slot_ii_[k], b.ii);
+      add(slot_ij_[k], b.ij);
     }
-    if (p.j < s.n_owned) {
-      add_to(diag[p.j], blocks.jj);
-      sys.add_block(static_cast<PetscInt>(block[p.j]), static_cast<PetscInt>(block[p.i]), blocks.ji);
+    if (slot_ji_[k] != kNone) {
+      add(slot_jj_[k], b.jj);
+      add(slot_ji_[k], b.ji);
     }
   }
-  for (std::size_t i = 0; i < s.n_owned; ++i)
-    sys.add_block(static_cast<PetscInt>(block[i]), static_cast<PetscInt>(block[i]), diag[i]);
-  sys.end_assembly();
+  sys.assemble_all(values_);
+}
+
+void assemble_resistance(ResistanceSystem& sys, const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                         const std::vector<std::int64_t>& block, double drag) {
+  std::vector<neighbour::Pair> list(ps.size());
+  std::vector<char> active(ps.size());
+  for (std::size_t k = 0; k < ps.size(); ++k) {
+    list[k] = {ps[k].i, ps[k].j};
+    active[k] = ps[k].lubricated || ps[k].contact;
+  }
+  ResistanceAssembler a;
+  a.prepare(sys, s, list, active, block);
+  a.assemble(sys, s, ps, drag);
 }
 
 }  // namespace jamflow::hydro

@@ -213,6 +213,8 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   n_global_blocks_ = n_global;
   first_block_ = first_global_block;
   structure_ = std::move(columns);
+  row_offset_.assign(1, 0);
+  for (const auto& c : structure_) row_offset_.push_back(row_offset_.back() + c.size());
   if (sizes_changed) clear_warm_starts();
   VecDestroy(&rhs_);
   // A fresh KSP: PCs cannot change the local size of their operator after use.
@@ -310,6 +312,48 @@ void ResistanceSystem::add_block(PetscInt global_row_block, PetscInt global_col_
   }
   if (is_sbaij_ && global_col_block < global_row_block) return;  // lower triangle not stored
   JF_PETSC(MatSetValuesBlocked(matrix_, 1, &global_row_block, 1, &global_col_block, block.data(), ADD_VALUES));
+}
+
+std::size_t ResistanceSystem::structure_slot(PetscInt global_row_block, PetscInt global_col_block) const {
+  const PetscInt r = global_row_block - first_block_;
+  if (r < 0 || r >= n_local_blocks_)
+    throw std::out_of_range("ResistanceSystem::structure_slot: row block " + std::to_string(global_row_block) +
+                            " is not owned by this rank");
+  const auto& cols = structure_[r];
+  const auto it = std::lower_bound(cols.begin(), cols.end(), global_col_block);
+  if (it == cols.end() || *it != global_col_block)
+    throw std::out_of_range("ResistanceSystem::structure_slot: block (" + std::to_string(global_row_block) + ", " +
+                            std::to_string(global_col_block) + ") is not in the declared structure");
+  return row_offset_[r] + static_cast<std::size_t>(it - cols.begin());
+}
+
+std::size_t ResistanceSystem::structure_blocks() const { return row_offset_.empty() ? 0 : row_offset_.back(); }
+
+void ResistanceSystem::assemble_all(const std::vector<double>& values) {
+  require_matrix("assemble_all");
+  if (values.size() != kBlockSize * kBlockSize * structure_blocks())
+    throw std::invalid_argument("ResistanceSystem::assemble_all: expected 36 values per structure block");
+  // One call per block row, every stored block overwritten: no zeroing, no searches.
+  // MatSetValuesBlocked takes the block row as one dense row-major 6 x 6n array.
+  std::vector<double> row_values;
+  for (PetscInt r = 0; r < n_local_blocks_; ++r) {
+    const PetscInt row = first_block_ + r;
+    const auto& cols = structure_[r];
+    std::size_t first = 0;
+    if (is_sbaij_)  // only the upper triangle is stored
+      first = static_cast<std::size_t>(std::lower_bound(cols.begin(), cols.end(), row) - cols.begin());
+    const std::size_t n = cols.size() - first;
+    row_values.resize(36 * n);
+    for (std::size_t b = 0; b < n; ++b) {
+      const double* blk = values.data() + 36 * (row_offset_[r] + first + b);
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) row_values[i * 6 * n + 6 * b + j] = blk[i * 6 + j];
+    }
+    JF_PETSC(MatSetValuesBlocked(matrix_, 1, &row, static_cast<PetscInt>(n), cols.data() + first, row_values.data(),
+                                 INSERT_VALUES));
+  }
+  assembling_ = true;
+  end_assembly();
 }
 
 void ResistanceSystem::end_assembly() {

@@ -35,7 +35,7 @@ struct Observables {
   double max_overlap = 0.0;       ///< a, largest a_i + a_j - r over contacts
   double min_gap = 0.0;           ///< smallest reduced gap over listed pairs
   double contacts_per_particle = 0.0;  ///< 2 N_c / N
-  double frictional_fraction = 0.0;    ///< (sticking + sliding) / contacts
+  double frictional_fraction = 0.0;    ///< frictional contacts / (contacts + pairs closer than 2 lambda)
 };
 
 struct StepReport {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "jamflow/dynamics/domain.hpp"
+#include "jamflow/hydro/assembly.hpp"
 #include "jamflow/hydro/resistance_system.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/stress/stress.hpp"
@@ -58,6 +59,7 @@ class VelocitySolver {
  private:
   MPI_Comm comm_;
   hydro::ResistanceSystem system_;
+  hydro::ResistanceAssembler assembler_;
 };
 
 }  // namespace jamflow::dynamics

@@ -17,7 +17,25 @@ std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& store,
                                                    const std::vector<char>& in_matrix,
                                                    const std::vector<std::int64_t>& block_index);
 
-/// Zero the values and add drag + pair blocks.
+/// Repeated assembly for one structure: where every pair's blocks go is computed once
+/// (`prepare`, after each rebuild); `assemble` then accumulates drag and pair blocks into a
+/// flat buffer in structure order and hands it to PETSc one block row at a time.
+class ResistanceAssembler {
+ public:
+  /// `list` is the pair list the pair states will be evaluated from (same order).
+  void prepare(const ResistanceSystem& system, const ParticleStore& store, const std::vector<neighbour::Pair>& list,
+               const std::vector<char>& in_matrix, const std::vector<std::int64_t>& block_index);
+  void assemble(ResistanceSystem& system, const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
+                double drag);
+
+ private:
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> diag_;            ///< slot of (i, i) for owned i
+  std::vector<std::size_t> slot_ii_, slot_ij_, slot_ji_, slot_jj_;  ///< per pair; kNone if not owned
+  std::vector<double> values_;
+};
+
+/// One-off assembly (tests, benchmarks): prepare + assemble for the pairs given.
 void assemble_resistance(ResistanceSystem& system, const ParticleStore& store,
                          const std::vector<pairs::PairState>& pairs, const std::vector<std::int64_t>& block_index,
                          double drag);

@@ -82,6 +82,14 @@ class ResistanceSystem {
   void add_block(PetscInt global_row_block, PetscInt global_col_block, const Block6& block);
   void end_assembly();
 
+  // Fast path for repeated assembly: the values of EVERY block of the declared structure,
+  // row by row in structure order (36 row-major doubles per block), set with one call per
+  // block row (INSERT, no zeroing). structure_slot gives a block's index in that layout;
+  // callers compute their slots once per structure.
+  std::size_t structure_slot(PetscInt global_row_block, PetscInt global_col_block) const;
+  std::size_t structure_blocks() const;
+  void assemble_all(const std::vector<double>& values);
+
   // Solves R x = rhs (local parts, 6*n_local doubles each) with warm start from the previous
   // solution of the same slot (independent right-hand-side families). Throws SolverError when the
   // KSP did not converge.
@@ -148,6 +156,7 @@ class ResistanceSystem {
   PetscInt n_global_blocks_ = 0;
   PetscInt first_block_ = 0;
   std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
+  std::vector<std::size_t> row_offset_;  // first structure slot of every local block row
   bool is_sbaij_ = false;
   bool fallback_active_ = false;
   int fallbacks_ = 0;
