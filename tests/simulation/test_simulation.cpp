@@ -99,6 +99,19 @@ TEST(LfdemReference, StressControlledRunMatchesPublishedValues) {
   EXPECT_LT(rel(r1.eta_r, 4.62499), 1e-3) << r1.eta_r;
 }
 
+TEST(LfdemReference, RateControlAtThePublishedRateGivesTheImposedStress) {
+  // The unit check of the physics issue: imposing LF_DEM's published rate 1.08058 (in
+  // F_R/(6 pi eta0 a^2) = sigma0/eta0) must give back sigma = 5 sigma0 and eta_r = 4.62714.
+  const std::string dir = scratch("rate_control");
+  auto scene = reference_scene({"shear.control=\"rate\"", "shear.rate=1.08058", "contact.stiffness=\"fixed\"",
+                                "contact.kn=1326.2911924324612", "shear.strain=0.001"});
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, dir), simulation::kFinished);
+  const auto r0 = read_rows(dir).front();
+  EXPECT_NEAR(r0.rate, 1.08058, 1e-12);
+  EXPECT_LT(rel(r0.stress, 5.0), 1e-4) << r0.stress;
+  EXPECT_LT(rel(r0.eta_r, 4.62714), 1e-4) << r0.eta_r;
+}
+
 TEST(LfdemReference, TextbookRotationalStressletValueIsReported) {
   // Not a published number: the Jeffrey (1992) Y^H convention changes the stresslet split
   // of unequal pairs. Print it, and check the difference is small and of known origin.
