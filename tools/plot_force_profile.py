@@ -25,7 +25,8 @@ def main():
         d = jp.read_csv(path, required=("h", "F_R", "F_A", "F_total"))
         order = np.argsort(d["h"])
         h = d["h"][order]
-        fa0 = abs(d["F_A"][order][0])
+        # The paper's F_A is the ratio F_A(0)/F_R(0) (both carry the pair's a_red in the file).
+        fa0 = abs(d["F_A"][order][0]) / abs(d["F_R"][order][0])
         labels.append(f"{fa0:.2g}")
         ax.plot(h, d["F_total"][order], "-", color=colour, lw=1.5, label=f"total, $F_A$={fa0:.2g}")
         ax.plot(h, np.abs(d["F_A"][order]), ":", color=colour, lw=1.2, label=f"$|F_A(h)|$, $F_A$={fa0:.2g}")
