@@ -2,8 +2,8 @@
 """Conservative force vs surface separation (PRL Fig. S1): repulsion F_R, attraction F_A and their sum.
 
 Input: one or more CSV files with columns h, F_R, F_A, F_total (forces in F0, h in a; as written by the
-jamflow interactions code), one file per attraction strength; the label F_A(0) is read from the
-attraction at the smallest h. Sign convention as in the file (the plot shows |F_A| dotted).
+jamflow interactions code), one file per attraction strength; the label F_A = F_A(0)/F_R(0) is read at the
+smallest h. Sign convention as in the file (the plot shows |F_A| dotted).
 Output: a PNG.
 Example: plot_force_profile.py --csv fp_FA0.3.csv fp_FA0.91.csv --out figS1.png
 """
