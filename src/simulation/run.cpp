@@ -324,7 +324,8 @@ int Run::loop() {
         }
       }
       if (drive_.control == Control::stress) {
-        verdict = detector_->arrested(rows_.empty() ? 0.0 : integrator_->observe(state_).frictional_fraction);
+        // The frictional fraction (a pair pass) is needed only to classify an arrest.
+        if (detector_->arrested(0.0)) verdict = detector_->arrested(integrator_->observe(state_).frictional_fraction);
         if (verdict) {
           write_row();
           break;
