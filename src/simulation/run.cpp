@@ -172,6 +172,8 @@ int Run::start_from_checkpoint() {
   state_.contacts.restore(c.contacts, state_.particles);
   model_.set_normal_stiffness(c.kn);
   clocks_ = c.clocks;
+  interval_ = Interval{c.clocks.interval_max_overlap, c.clocks.interval_dt_sum, c.clocks.interval_steps,
+                       c.clocks.interval_cg};
   detector_->restore(c.flow_state);
   table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(), c.configuration.strain + 1e-12));
   for (std::size_t k = 0; k < table_->n_rows(); ++k) rows_.push_back(from_cells(table_->row(k)));
@@ -229,6 +231,10 @@ void Run::checkpoint() {
   // continuation sees the same pair order, ownership and (cold) warm starts: restarts are
   // bitwise identical on the same rank count.
   integrator_->rebuild(state_, dynamics::Repartition::on_imbalance);
+  clocks_.interval_max_overlap = interval_.max_overlap;
+  clocks_.interval_dt_sum = interval_.dt_sum;
+  clocks_.interval_steps = interval_.steps;
+  clocks_.interval_cg = interval_.cg;
   write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
                    detector_->serialise());
   last_checkpoint_wall_ = elapsed();
@@ -316,13 +322,28 @@ int Run::loop() {
           clocks_.next_snapshot += scene_.output.snapshot_interval;
         }
         const bool by_strain = clocks_.next_checkpoint >= 0 && s_now >= clocks_.next_checkpoint - tol;
-        const bool by_wall = scene_.output.checkpoint_wall_seconds > 0 &&
-                             elapsed() - last_checkpoint_wall_ > scene_.output.checkpoint_wall_seconds;
-        if ((by_strain || by_wall) && s_now < strain_end - tol) {
-          if (by_strain) clocks_.next_checkpoint += scene_.output.checkpoint_interval;
+        if (by_strain && s_now < strain_end - tol) {
+          clocks_.next_checkpoint += scene_.output.checkpoint_interval;
           checkpoint();
         }
       }
+      // Wall-clock decisions are taken on rank 0 and broadcast: clocks differ between ranks,
+      // and every rank must enter the same collective checkpoint.
+      int wall[2] = {0, 0};
+      if (root()) {
+        wall[0] = scene_.output.checkpoint_wall_seconds > 0 &&
+                  elapsed() - last_checkpoint_wall_ > scene_.output.checkpoint_wall_seconds;
+        wall[1] = scene_.run.wall_limit > 0 && elapsed() > scene_.run.wall_limit;
+      }
+      MPI_Bcast(wall, 2, MPI_INT, 0, comm_);
+      if (wall[1]) {
+        checkpoint();
+        if (root())
+          fmt::print(stderr, "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
+                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, state_.le.strain(), paths_.dir);
+        return kWallLimit;
+      }
+      if (wall[0]) checkpoint();
       if (drive_.control == Control::stress) {
         // The frictional fraction (a pair pass) is needed only to classify an arrest.
         if (detector_->arrested(0.0)) verdict = detector_->arrested(integrator_->observe(state_).frictional_fraction);
@@ -337,16 +358,6 @@ int Run::loop() {
         break;
       }
       progress(false);
-      // Wall-clock limit: stop cleanly and restartably.
-      int stop = scene_.run.wall_limit > 0 && elapsed() > scene_.run.wall_limit ? 1 : 0;
-      MPI_Bcast(&stop, 1, MPI_INT, 0, comm_);
-      if (stop) {
-        checkpoint();
-        if (root())
-          fmt::print(stderr, "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
-                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, state_.le.strain(), paths_.dir);
-        return kWallLimit;
-      }
     }
   } catch (const std::exception& e) {
     // A failed run keeps its last good checkpoint and says why.

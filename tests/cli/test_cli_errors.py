@@ -33,6 +33,21 @@ ok = (p.returncode == 3 and len(lines) == 1 and "overlap blow-up" in lines[0]
       and not any(f.endswith(".tmp") for f in os.listdir(blow)))
 print(("ok   " if ok else "FAIL ") + f"overlap blow-up -> exit {p.returncode}: {p.stderr.strip()!r}")
 failures += not ok
+# The wall-clock limit stops a run cleanly (exit 4, checkpoint, no summary) and a restart
+# continues it from the checkpoint.
+wall = os.path.join(work, "wall")
+def last_strain(d):
+    with open(os.path.join(d, "rheology.csv")) as f:
+        return float(f.read().strip().splitlines()[-1].split(",")[0])
+p1 = subprocess.run([jamflow, "run", scene, "--set", "run.wall_limit=0.3", "--set", "shear.strain=5", "--out", wall, "--quiet"],
+                    capture_output=True, text=True)
+s1 = last_strain(wall) if os.path.exists(os.path.join(wall, "rheology.csv")) else -1
+p2 = subprocess.run([jamflow, "run", "--restart", wall, "--quiet"], capture_output=True, text=True)
+s2 = last_strain(wall)
+ok = (p1.returncode == 4 and p2.returncode == 4 and os.path.exists(os.path.join(wall, "checkpoint.h5"))
+      and not os.path.exists(os.path.join(wall, "summary.json")) and s2 > s1 > 0 and "wall-clock limit" in p1.stderr)
+print(("ok   " if ok else "FAIL ") + f"wall limit -> exits {p1.returncode}, {p2.returncode}; strain {s1:.4g} then {s2:.4g}")
+failures += not ok
 for k, (args, expected) in enumerate(cases):
     out = os.path.join(work, f"case{k}")
     p = subprocess.run([jamflow] + args + ["--out", out, "--quiet"], capture_output=True, text=True)

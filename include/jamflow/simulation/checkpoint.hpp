@@ -14,6 +14,9 @@ namespace jamflow::simulation {
 struct Clocks {
   double next_output = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;
   long long snapshot_index = 0;
+  // What accumulates between two rheology rows (a wall-clock checkpoint can fall between).
+  double interval_max_overlap = 0.0, interval_dt_sum = 0.0;
+  long long interval_steps = 0, interval_cg = 0;
 };
 
 struct Checkpoint {
