@@ -12,9 +12,9 @@ mkdir -p "$work"
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 rows=()
 for cutoff in 0.5 1.0 2.0; do
-  for stress in 0.05; do
+  for stress in 0.02 0.05; do
     dir=$work/cut${cutoff}_s${stress}
-    "$jamflow" run "$here/scenes/validation.toml" --set particles.volume_fraction=0.56 --set attraction.contact_force=0.3 \
+    [ -f "$dir/summary.json" ] || "$jamflow" run "$here/scenes/validation.toml" --set particles.volume_fraction=0.56 --set attraction.contact_force=0.3 \
       --set attraction.cutoff=$cutoff --set shear.stress=$stress --set shear.strain=0.3 --out "$dir" --quiet || true
     read -r state eta strain < <(/usr/bin/python3 -c "import json; j=json.load(open('$dir/summary.json')); print(j['state'], '%.4g' % j['eta_r']['mean'], '%.3g' % j['strain'])")
     rows+=("| $cutoff | $stress | $state | $eta | $strain |")

@@ -17,7 +17,7 @@ run() {  # name expected strain sets...
   for s in "$@"; do sets+=(--set "$s"); done
   t0=$(date +%s)
   code=0
-  "$jamflow" run "$here/scenes/validation.toml" --set shear.strain="$strain" "${sets[@]}" --out "$dir" --quiet || code=$?
+  [ -f "$dir/summary.json" ] || "$jamflow" run "$here/scenes/validation.toml" --set shear.strain="$strain" "${sets[@]}" --out "$dir" --quiet || code=$?
   t1=$(date +%s)
   if [ -f "$dir/summary.json" ]; then
     read -r state eta rate steps < <(/usr/bin/python3 -c "import json,sys; j=json.load(open('$dir/summary.json')); print(j['state'], '%.4g' % j['eta_r']['mean'], '%.4g' % j['shear_rate']['mean'], j['steps'])")
@@ -31,10 +31,13 @@ run() {  # name expected strain sets...
 }
 run phi056_FA0.3_s0.02 unyielded 1.0 particles.volume_fraction=0.56 attraction.contact_force=0.3 shear.stress=0.02
 run phi060_FA0_s50 shear_jammed 1.0 particles.volume_fraction=0.60 attraction.contact_force=0 shear.stress=50
-run phi060_FA0.91_s0.1 unyielded 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=0.1
+# Strong attraction keeps non-affine velocities of order F_A/drag while the rate vanishes, so
+# the default window (50 stress times) costs ~1/sigma steps: these runs use a 10-stress-time
+# window, i.e. arrested = apparent viscosity above 1000 (state.rest_time = 10).
+run phi060_FA0.91_s0.1 unyielded 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=0.1 state.rest_time=10
 run phi060_FA0.91_s50 shear_jammed 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=50
 run hard_phi062_s100 shear_jammed 1.0 particles.volume_fraction=0.62 shear.stress=100
-run hard_phi056_FA0.91_s0.01 unyielded 1.0 particles.volume_fraction=0.56 attraction.contact_force=0.91 shear.stress=0.01
+run hard_phi056_FA0.91_s0.01 unyielded 1.0 particles.volume_fraction=0.56 attraction.contact_force=0.91 shear.stress=0.01 state.rest_time=10
 run hard_step_s0.1 flowing 0.2 particles.volume_fraction=0.56 shear.stress=0.1
 run hard_step_s100 flowing 0.2 particles.volume_fraction=0.56 shear.stress=100 "particles.configuration=\"$work/hard_step_s0.1/final_configuration.dat\""
 run hard_N2000_s5 flowing 0.1 particles.count=2000 particles.volume_fraction=0.56 shear.stress=5
