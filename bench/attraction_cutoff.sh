@@ -24,7 +24,7 @@ done
 {
   echo "# Attraction cut-off and the yield stress"
   echo
-  echo "Machine: $(hostname) ($(nproc) cores, shared), date $(date -u +%F), 1 rank. Command: \`bench/attraction_cutoff.sh $jamflow\`."
+  echo "Machine: $(hostname) ($(getconf _NPROCESSORS_ONLN) cores, shared), date $(date -u +%F), 1 rank. Command: \`bench/attraction_cutoff.sh $jamflow\`."
   echo "phi = 0.56, F_A = 0.3, N = 500, scenes/validation.toml; a run is unyielded when its apparent viscosity over"
   echo "50 stress times exceeds 5000 (docs/flow-states.md), else it flows until strain 0.3."
   echo "With the default cut-off 1.0 the same scene is unyielded at 0.02 and flowing at 0.1 sigma0"

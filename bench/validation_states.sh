@@ -44,7 +44,7 @@ run hard_N2000_s5 flowing 0.1 particles.count=2000 particles.volume_fraction=0.5
 {
   echo "# Flow-state and hard-case validations"
   echo
-  echo "Machine: $(hostname) ($(nproc) cores, shared with other work), date $(date -u +%F), 1 rank."
+  echo "Machine: $(hostname) ($(getconf _NPROCESSORS_ONLN) cores, shared with other work), date $(date -u +%F), 1 rank."
   echo "Command: \`bench/validation_states.sh $jamflow\` (scene scenes/validation.toml + the overrides listed)."
   echo "Each run ends by itself (flow-state detection, docs/flow-states.md) or after its strain."
   echo
