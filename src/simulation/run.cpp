@@ -401,7 +401,10 @@ void Run::finish(FlowState state) {
   j["contacts_per_particle"] = estimate_json(ss.contacts_per_particle);
   j["max_overlap"] = estimate_json(ss.max_overlap);
   j["statistics"] = {{"transient", scene_.statistics.transient}, {"blocks", ss.blocks},
-                     {"rows", ss.rows_used}, {"strain_from", ss.strain_from}, {"strain_to", ss.strain_to}};
+                     {"rows", ss.rows_used}, {"strain_from", ss.strain_from}, {"strain_to", ss.strain_to},
+                     // An arrested run has no steady flow: its averages describe the approach to arrest.
+                     {"meaning", state == FlowState::flowing ? "steady state after the transient"
+                                                             : "approach to arrest, not a steady state"}};
   j["strain"] = state_.le.strain();
   j["time"] = state_.time;
   j["steps"] = state_.step;
