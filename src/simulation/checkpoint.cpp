@@ -22,7 +22,7 @@ std::vector<double> flatten(const std::vector<Vec3>& v, std::size_t n) {
 
 void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& st,
                       const parallel::ColumnDecomposition& dec, double kn, const Clocks& clocks,
-                      const std::vector<double>& flow_state) {
+                      const std::vector<double>& flow_state, double strain_start) {
   const ParticleStore& s = st.particles;
   const bool root = dec.rank() == 0;
   io::H5Writer w(comm, path);
@@ -53,6 +53,7 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::Si
   w.attribute("ly", b.ly);
   w.attribute("lz", b.lz);
   w.attribute("strain", st.le.strain());
+  w.attribute("strain_start", strain_start);
   w.attribute("time", st.time);
   w.attribute("step", static_cast<std::int64_t>(st.step));
   w.attribute("kn", kn);
@@ -74,6 +75,7 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   Checkpoint c;
   c.configuration.box = {r.attribute_double("lx"), r.attribute_double("ly"), r.attribute_double("lz")};
   c.configuration.strain = r.attribute_double("strain");
+  c.strain_start = r.attribute_double("strain_start");
   const auto pos = r.read_double("/particles/position");
   c.configuration.radius = r.read_double("/particles/radius");
   for (std::size_t k = 0; k < c.configuration.radius.size(); ++k)

@@ -105,6 +105,9 @@ class Run {
   void finish(FlowState state);
   void progress(bool force);
   double elapsed() const { return MPI_Wtime() - wall_start_; }
+  /// Strain of this run: the box's cumulative strain (which fixes the Lees-Edwards shift of
+  /// the starting configuration) minus its value at the start.
+  double run_strain() const { return state_.le.strain() - strain_start_; }
 };
 
 void Run::build_engine(const Configuration& config, const std::vector<int>& owners) {
@@ -148,10 +151,11 @@ int Run::start_fresh() {
   }
   MPI_Barrier(comm_);
   Configuration config = initial_configuration(scene_);
-  config.strain = 0.0;  // the strain counter starts at 0; the shift of the file is kept below
+  // A configuration file may carry a Lees-Edwards shift (a continued stress sweep): keep it
+  // (positions are wrapped with it) and count this run's strain from there.
   build_engine(config, {});
   integrator_->initialise_contacts(state_);
-  strain_start_ = 0.0;
+  strain_start_ = config.strain;
   clocks_.next_output = scene_.output.data_interval;
   clocks_.next_snapshot = scene_.output.snapshot_interval > 0 ? 0.0 : -1.0;
   clocks_.next_checkpoint = scene_.output.checkpoint_interval > 0 ? scene_.output.checkpoint_interval : -1.0;
@@ -175,11 +179,13 @@ int Run::start_from_checkpoint() {
   interval_ = Interval{c.clocks.interval_max_overlap, c.clocks.interval_dt_sum, c.clocks.interval_steps,
                        c.clocks.interval_cg};
   detector_->restore(c.flow_state);
-  table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(), c.configuration.strain + 1e-12));
+  strain_start_ = c.strain_start;
+  table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(),
+                                            c.configuration.strain - c.strain_start + 1e-12));
   for (std::size_t k = 0; k < table_->n_rows(); ++k) rows_.push_back(from_cells(table_->row(k)));
   last_checkpoint_wall_ = elapsed();
   if (root() && !opt_.quiet)
-    fmt::print("restart: strain {:.6g} at step {} from {} ({} rank(s){})\n", state_.le.strain(), state_.step,
+    fmt::print("restart: strain {:.6g} at step {} from {} ({} rank(s){})\n", run_strain(), state_.step,
                paths_.checkpoint(), c.ranks, same_ranks ? "" : ", repartitioned for the new rank count");
   return loop();
 }
@@ -191,7 +197,7 @@ void Run::write_row() {
   const dynamics::Observables o = integrator_->observe(state_);
   const SymTensor total = b.total();
   RheologyRow r;
-  r.strain = state_.le.strain();
+  r.strain = run_strain();
   r.time = state_.time;
   r.rate = m.rate;
   r.stress = total.xy;
@@ -236,7 +242,7 @@ void Run::checkpoint() {
   clocks_.interval_steps = interval_.steps;
   clocks_.interval_cg = interval_.cg;
   write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
-                   detector_->serialise());
+                   detector_->serialise(), strain_start_);
   last_checkpoint_wall_ = elapsed();
 }
 
@@ -282,10 +288,10 @@ void Run::progress(bool force) {
   const double now = elapsed();
   if (!force && now - last_progress_wall_ < 2.0) return;
   last_progress_wall_ = now;
-  const double done = state_.le.strain() - strain_start_, total = scene_.shear.strain;
+  const double done = run_strain(), total = scene_.shear.strain;
   const double eta_s = done > 0 ? (total - done) * now / done : 0.0;
   fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
-             state_.le.strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
+             run_strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
              rows_.empty() ? 0.0 : rows_.back().eta_r, state_.step, timings_.steps ? timings_.assembly * 0 + 0 : 0.0,
              eta_s);
   std::fflush(stdout);
@@ -293,14 +299,16 @@ void Run::progress(bool force) {
 
 int Run::loop() {
   const double strain_end = scene_.shear.strain;
-  // Output points are hit to within a millionth of the output interval: a Heun step's
-  // strain increment differs from the predictor's by O(dt^2), and the following steps
-  // close the remaining gap (each clipped to it).
+  // Output points: every step is clipped so that the predictor lands on the next point; a
+  // Heun step's strain increment differs from the predictor's by O(dt^2), so a point is
+  // either reached from below (the following steps close the gap to a millionth of the
+  // interval) or passed by O(dt^2) when the rate grows within the step; the row records the
+  // strain actually reached.
   const double tol = 1e-6 * scene_.output.data_interval;
   std::optional<FlowState> verdict;
   try {
     while (true) {
-      const double strain = state_.le.strain();
+      const double strain = run_strain();
       if (strain >= strain_end - tol) {
         verdict = FlowState::flowing;
         break;
@@ -312,8 +320,8 @@ int Run::loop() {
       interval_.dt_sum += rep.dt;
       interval_.cg += rep.cg_iterations;
       ++interval_.steps;
-      detector_->record(state_.time, state_.le.strain(), rep.rate_start);
-      const double s_now = state_.le.strain();
+      detector_->record(state_.time, run_strain(), rep.rate_start);
+      const double s_now = run_strain();
       if (s_now >= target - tol) {
         write_row();
         while (clocks_.next_output <= s_now + tol) clocks_.next_output += scene_.output.data_interval;
@@ -340,7 +348,7 @@ int Run::loop() {
         checkpoint();
         if (root())
           fmt::print(stderr, "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
-                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, state_.le.strain(), paths_.dir);
+                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, run_strain(), paths_.dir);
         return kWallLimit;
       }
       if (wall[0]) checkpoint();
@@ -362,9 +370,9 @@ int Run::loop() {
   } catch (const std::exception& e) {
     // A failed run keeps its last good checkpoint and says why.
     if (root()) {
-      fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", state_.le.strain(), state_.step,
+      fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", run_strain(), state_.step,
                  e.what());
-      nlohmann::json j = {{"error", e.what()}, {"strain", state_.le.strain()}, {"step", state_.step},
+      nlohmann::json j = {{"error", e.what()}, {"strain", run_strain()}, {"step", state_.step},
                           {"time", state_.time}};
       io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
     }
@@ -405,7 +413,7 @@ void Run::finish(FlowState state) {
                      // An arrested run has no steady flow: its averages describe the approach to arrest.
                      {"meaning", state == FlowState::flowing ? "steady state after the transient"
                                                              : "approach to arrest, not a steady state"}};
-  j["strain"] = state_.le.strain();
+  j["strain"] = run_strain();
   j["time"] = state_.time;
   j["steps"] = state_.step;
   j["wall_seconds"] = timings_.total;

@@ -162,3 +162,21 @@ TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
     }
   }
 }
+
+TEST(Continuation, ARunStartsFromTheShiftedConfigurationAnotherEndedWith) {
+  // A stress sweep starts each point from its neighbour's final_configuration.dat, whose
+  // Lees-Edwards shift must be kept: the continued run's first row is the same configuration
+  // (same minimum gap, no overlap) as the last row of the run it continues.
+  const std::string a = scratch("cont_a"), b = scratch("cont_b");
+  auto first = reference_scene({"shear.strain=0.003", "lubrication.drag=1"});
+  ASSERT_EQ(run(MPI_COMM_WORLD, first, a), simulation::kFinished);
+  auto second = reference_scene({"shear.strain=0.002", "lubrication.drag=1", "shear.stress=20",
+                                 "particles.configuration=\"" + a + "/final_configuration.dat\""});
+  ASSERT_EQ(run(MPI_COMM_WORLD, second, b), simulation::kFinished);
+  if (world_rank() == 0) {
+    const auto ra = read_rows(a), rb = read_rows(b);
+    EXPECT_NEAR(rb.front().strain, 0.0, 1e-15);
+    EXPECT_NEAR(rb.front().min_gap, ra.back().min_gap, 1e-9);
+    EXPECT_NEAR(rb.back().strain, 0.002, 1e-5);  // end point passed by O(dt^2) after the stress step
+  }
+}

@@ -25,6 +25,7 @@ struct Checkpoint {
   std::vector<int> owners;                     ///< column owner table
   int ranks = 1;
   double time = 0.0, kn = 0.0;
+  double strain_start = 0.0;                   ///< box strain when the run started
   long long step = 0;
   Clocks clocks;
   std::vector<double> flow_state;              ///< FlowStateDetector::serialise()
@@ -33,7 +34,7 @@ struct Checkpoint {
 /// Collective.
 void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& state,
                       const parallel::ColumnDecomposition& decomposition, double kn, const Clocks& clocks,
-                      const std::vector<double>& flow_state);
+                      const std::vector<double>& flow_state, double strain_start);
 /// Collective; every rank gets the whole checkpoint.
 Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path);
 
