@@ -290,10 +290,11 @@ void Run::progress(bool force) {
   last_progress_wall_ = now;
   const double done = run_strain(), total = scene_.shear.strain;
   const double eta_s = done > 0 ? (total - done) * now / done : 0.0;
-  fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
+  const char* state = detector_->arrested(0.0) ? "arrested" : "flowing";
+  fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  {:8s}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
              run_strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
-             rows_.empty() ? 0.0 : rows_.back().eta_r, state_.step, timings_.steps ? timings_.assembly * 0 + 0 : 0.0,
-             eta_s);
+             rows_.empty() ? 0.0 : rows_.back().eta_r, state, state_.step,
+             interval_.steps > 0 ? interval_.dt_sum / interval_.steps : 0.0, eta_s);
   std::fflush(stdout);
 }
 
