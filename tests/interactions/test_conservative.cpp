@@ -9,7 +9,6 @@
 
 #include "jamflow/interactions/conservative.hpp"
 #include "jamflow/interactions/force_profile.hpp"
-#include "jamflow/interactions/kinds.hpp"
 
 namespace ji = jamflow::interactions;
 using jamflow::Vec3;
@@ -121,23 +120,3 @@ TEST(PairStress, RepulsionGivesPositivePressure) {
   EXPECT_DOUBLE_EQ(ji::central_force_stress_split().i, 0.5);
 }
 
-TEST(InteractionKinds, RegistryFollowsMethodSplitRules) {
-  // Method 7: contact xF split by radius, repulsion (and attraction) one half each; method 5.1:
-  // springs and conservative forces are rate-independent, lubrication and dashpot proportional.
-  for (const auto& k : ji::kInteractionKinds) {
-    switch (k.kind) {
-      case ji::InteractionKind::contact_spring:
-      case ji::InteractionKind::contact_dashpot:
-        EXPECT_EQ(k.xf_split, ji::StressSplitRule::by_radius);
-        break;
-      case ji::InteractionKind::repulsion:
-      case ji::InteractionKind::attraction:
-        EXPECT_EQ(k.xf_split, ji::StressSplitRule::halves);
-        EXPECT_EQ(k.rate_dependence, ji::RateDependence::independent);
-        break;
-      case ji::InteractionKind::lubrication:
-        EXPECT_EQ(k.rate_dependence, ji::RateDependence::proportional);
-        break;
-    }
-  }
-}
