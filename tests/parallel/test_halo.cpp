@@ -13,6 +13,7 @@
 #include "jamflow/parallel/decomposition.hpp"
 #include "jamflow/parallel/halo.hpp"
 #include "jamflow/parallel/migration.hpp"
+#include "jamflow/particles/initial_configuration.hpp"
 #include "support/random_configuration.hpp"
 
 using namespace jamflow;
@@ -179,4 +180,39 @@ TEST(Halo, GhostSeenAcrossTheShearPlaneCarriesShiftAndVelocityJump) {
   int total = 0;
   MPI_Allreduce(&crossing, &total, 1, MPI_INT, MPI_SUM, MPI_COMM_WORLD);
   EXPECT_GT(total, 10) << "the test must exercise pairs across the shear plane";
+}
+
+TEST(InitialConfiguration, IsTheSameOnEveryRankAndSurvivesDistribution) {
+  // generate_configuration is serial and deterministic: every rank must hold the same
+  // configuration bitwise, and distributing it over any number of ranks and gathering it back
+  // must return it unchanged (so the start does not depend on the rank count).
+  InitSpec spec;
+  spec.count = 500;
+  spec.volume_fraction = 0.60;
+  spec.seed = 17;
+  const Configuration c = generate_configuration(spec);
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the bytes of positions and radii
+  auto mix = [&h](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ b[k]) * 1099511628211ULL;
+  };
+  mix(c.position.data(), c.position.size() * sizeof(Vec3));
+  mix(c.radius.data(), c.radius.size() * sizeof(double));
+  unsigned long long lo = h, hi = h;
+  MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  EXPECT_EQ(lo, hi) << "ranks generated different configurations";
+  parallel::ColumnDecomposition dec(MPI_COMM_WORLD, c.box, 1.0);
+  std::vector<int> counts(dec.grid().count(), 0);
+  if (dec.rank() == 0)
+    for (auto& x : c.position) ++counts[dec.grid().column_of(x)];
+  dec.partition(counts);
+  ParticleStore s = test_support::owned_part(c, dec);
+  std::vector<long long> gids = all_gather_gids(s, 0, s.n_owned);
+  std::sort(gids.begin(), gids.end());
+  ASSERT_EQ(gids.size(), c.size());
+  for (std::size_t i = 0; i < s.n_owned; ++i) {
+    EXPECT_EQ(s.position[i].x, c.position[s.gid[i]].x);
+    EXPECT_EQ(s.radius[i], c.radius[s.gid[i]]);
+  }
 }
