@@ -111,7 +111,10 @@ void VerletList::build(const LeesEdwards& le, const ParticleStore& s, const Pair
 }
 
 bool VerletList::needs_rebuild(double d, double abs_strain) const {
-  return 2.0 * d + abs_strain * (max_range_ + 2.0 * d) >= skin_;
+  // Rebuild a little early: the bound must still hold after the NEXT step, whose pair states
+  // are evaluated before this test runs again (a step moves particles by about disp_max).
+  const double margin = 0.05 * skin_;
+  return 2.0 * d + abs_strain * (max_range_ + 2.0 * d) >= skin_ - margin;
 }
 
 void DisplacementTracker::reset(std::size_t n_owned) {

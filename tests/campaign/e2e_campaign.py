@@ -48,6 +48,8 @@ while len(finished()) < 4 and proc.poll() is None:
     time.sleep(0.2)
 os.killpg(proc.pid, signal.SIGKILL)  # the runner, its mpirun and the ranks
 proc.wait()
+subprocess.run(["pkill", "-9", "-f", runs], check=False)  # ranks in process groups of their own
+time.sleep(0.5)
 first = finished()
 if len(first) >= 16:
     sys.exit("the campaign finished before it could be interrupted")

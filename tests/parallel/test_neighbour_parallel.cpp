@@ -139,9 +139,10 @@ TEST(VerletList, RefusesBoxSmallerThanTwiceTheListRange) {
 TEST(VerletList, RebuildCriterionBoundsTheWorstCaseApproach) {
   neighbour::VerletList list(3.5, 0.4);
   EXPECT_FALSE(list.needs_rebuild(0.0, 0.0));
-  EXPECT_FALSE(list.needs_rebuild(0.19, 0.0));
-  EXPECT_TRUE(list.needs_rebuild(0.2, 0.0));
+  // Rebuilt before the bound reaches the skin, with a 5 % margin for the next step.
+  EXPECT_FALSE(list.needs_rebuild(0.18, 0.0));
+  EXPECT_TRUE(list.needs_rebuild(0.19, 0.0));
   // Pure affine motion: a pair at r_y = 3.5 approaches by dgamma * 3.5 at most.
-  EXPECT_FALSE(list.needs_rebuild(0.0, 0.4 / 3.5 * 0.99));
-  EXPECT_TRUE(list.needs_rebuild(0.0, 0.4 / 3.5 * 1.01));
+  EXPECT_FALSE(list.needs_rebuild(0.0, 0.38 / 3.5 * 0.99));
+  EXPECT_TRUE(list.needs_rebuild(0.0, 0.38 / 3.5 * 1.01));
 }

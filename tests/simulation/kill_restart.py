@@ -42,6 +42,10 @@ if proc.poll() is not None:
     sys.exit("the run ended before it could be killed; make it longer")
 os.killpg(proc.pid, signal.SIGKILL)  # the whole process group: mpiexec and its ranks
 proc.wait()
+# mpiexec may start its ranks in process groups of their own: kill any that survived, so that
+# no orphaned rank keeps a core busy for the tests that follow.
+subprocess.run(["pkill", "-9", "-f", killed], check=False)
+time.sleep(0.5)
 if os.path.exists(os.path.join(killed, "summary.json")):
     sys.exit("summary.json exists after the kill: the run was not interrupted")
 print("killed at checkpoint; rows written so far:", len(rows(os.path.join(killed, "rheology.csv"))) - 1)
