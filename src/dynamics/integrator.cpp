@@ -12,10 +12,14 @@ namespace {
 /// (unwrapped) height y_eff.
 Vec3 displacement(const Vec3& u, double rate, double y_eff, double dt) { return (u + Vec3{rate * y_eff, 0, 0}) * dt; }
 
-void check_finite(const Motion& m, std::size_t n_owned) {
-  for (std::size_t i = 0; i < n_owned; ++i)
-    if (!std::isfinite(m.u[i].x + m.u[i].y + m.u[i].z + m.w[i].x + m.w[i].y + m.w[i].z))
-      throw RunFailure("velocity solve produced NaN/Inf velocities");
+/// Collective, so that every rank throws together (a lone throw would leave the others
+/// waiting in the next collective call).
+void check_finite(MPI_Comm comm, const Motion& m, std::size_t n_owned) {
+  int bad = 0, any = 0;
+  for (std::size_t i = 0; i < n_owned && !bad; ++i)
+    if (!std::isfinite(m.u[i].x + m.u[i].y + m.u[i].z + m.w[i].x + m.w[i].y + m.w[i].z)) bad = 1;
+  MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm);
+  if (any) throw RunFailure("velocity solve produced NaN/Inf velocities");
 }
 
 std::vector<Vec3> surface_velocities(const std::vector<pairs::PairState>& p, const ParticleStore& s, const Motion& m) {
@@ -84,7 +88,7 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   cached_valid_ = false;
   rep.seconds_pairs += MPI_Wtime() - tp;
   const Motion m0 = solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
-  check_finite(m0, s.n_owned);
+  check_finite(domain_.comm(), m0, s.n_owned);
   rep.rate_start = m0.rate;
   rep.shear_stress_start = m0.shear_stress;
   rep.cg_iterations += m0.cg_iterations;
@@ -123,7 +127,7 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     solver_.system().reuse_preconditioner(true);
     const Motion m1 = solver_.solve(domain_, s, p1, st.contacts, model_, drive, volume, nullptr);
     solver_.system().reuse_preconditioner(false);
-    check_finite(m1, s.n_owned);
+    check_finite(domain_.comm(), m1, s.n_owned);
     rep.cg_iterations += m1.cg_iterations;
     rep.seconds_assembly += m1.seconds_assembly;
     rep.seconds_solve += m1.seconds_solve;
@@ -189,7 +193,7 @@ double Integrator::check_overlaps(const std::vector<pairs::PairState>& p) const 
 Motion Integrator::evaluate(const SimulationState& st, const ShearDrive& drive, stress::StressBreakdown* breakdown) {
   const auto p = pair_states(st);
   Motion m = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
-  check_finite(m, st.particles.n_owned);
+  check_finite(domain_.comm(), m, st.particles.n_owned);
   return m;
 }
 

@@ -3,6 +3,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -103,6 +104,7 @@ class Run {
   void checkpoint();
   void snapshot();
   void finish(FlowState state);
+  void write_outputs(FlowState state, const Configuration& final_config);
   void progress(bool force);
   double elapsed() const { return MPI_Wtime() - wall_start_; }
   /// Strain of this run: the box's cumulative strain (which fixes the Lees-Edwards shift of
@@ -368,6 +370,13 @@ int Run::loop() {
       }
       progress(false);
     }
+  } catch (const std::logic_error& e) {
+    // An internal inconsistency can be detected on one rank only, while the others wait in a
+    // collective call: stop them all rather than hang (the last checkpoint is kept).
+    std::fprintf(stderr, "jamflow run: internal error on rank %d at strain %.6g: %s\n", rank_, run_strain(),
+                 e.what());
+    if (size_ > 1) MPI_Abort(comm_, kFailed);
+    return kFailed;
   } catch (const std::exception& e) {
     // A failed run keeps its last good checkpoint and says why.
     if (root()) {
@@ -390,7 +399,13 @@ void Run::finish(FlowState state) {
   timings_.total = elapsed();
   if (scene_.output.snapshot_interval > 0) snapshot();
   const Configuration final_config = gather_configuration(comm_, state_.particles, state_.le);
-  if (!root()) return;
+  if (root()) write_outputs(state, final_config);
+  // Every rank returns only once the run's files exist (a caller may read them next, e.g. a
+  // stress sweep continuing from final_configuration.dat in the same process).
+  MPI_Barrier(comm_);
+}
+
+void Run::write_outputs(FlowState state, const Configuration& final_config) {
   write_lfdem_configuration(paths_.final_configuration(), final_config);
   const SteadyState ss = steady_state(rows_, scene_.statistics.transient, scene_.statistics.blocks);
   const double stress = drive_.control == Control::stress ? drive_.target : ss.eta_r.mean * ss.rate.mean;
