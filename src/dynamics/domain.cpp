@@ -18,10 +18,7 @@ void Domain::distribute(const Configuration& config, ParticleStore& store, const
   if (!owners.empty()) {
     decomposition_.assign_owners(owners);
   } else {
-    std::vector<int> counts(decomposition_.grid().count(), 0);
-    if (decomposition_.rank() == 0)
-      for (const Vec3& x : config.position) ++counts[decomposition_.grid().column_of(x)];
-    decomposition_.partition(counts);
+    decomposition_.partition_configuration(config.position);
   }
   store.clear();
   for (std::size_t k = 0; k < config.size(); ++k)

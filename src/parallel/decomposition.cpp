@@ -50,6 +50,13 @@ void ColumnDecomposition::partition(const std::vector<int>& local_counts) {
   MPI_Bcast(owner_.data(), grid_.count(), MPI_INT, 0, comm_);
 }
 
+void ColumnDecomposition::partition_configuration(const std::vector<Vec3>& positions) {
+  std::vector<int> counts(grid_.count(), 0);
+  if (rank_ == 0)
+    for (const Vec3& x : positions) ++counts[grid_.column_of(x)];
+  partition(counts);
+}
+
 void ColumnDecomposition::assign_owners(std::vector<int> owners) {
   if (owners.size() != owner_.size())
     throw std::invalid_argument("decomposition: owner table has the wrong number of columns");

@@ -124,10 +124,7 @@ TEST(Migration, ConservesParticlesAndIdsUnderRandomMovesAcrossAllBoundaries) {
 TEST(Halo, GhostsAreCompleteExactAndReverseSums) {
   Configuration c = test_support::random_bidisperse(500, 0.56, 5);
   parallel::ColumnDecomposition dec(MPI_COMM_WORLD, c.box, 1.0);
-  std::vector<int> counts(dec.grid().count(), 0);
-  if (dec.rank() == 0)
-    for (auto& x : c.position) ++counts[dec.grid().column_of(x)];
-  dec.partition(counts);
+  dec.partition_configuration(c.position);
   ParticleStore s = test_support::owned_part(c, dec);
   check_ghosts_complete_and_exact(dec, c, s, 3.9);
 }
@@ -148,10 +145,7 @@ TEST(Halo, GhostSeenAcrossTheShearPlaneCarriesShiftAndVelocityJump) {
   const double strain = 0.37, rate = 1.9;
   LeesEdwards le(c.box, strain);
   parallel::ColumnDecomposition dec(MPI_COMM_WORLD, c.box, 1.0);
-  std::vector<int> counts(dec.grid().count(), 0);
-  if (dec.rank() == 0)
-    for (auto& x : c.position) ++counts[dec.grid().column_of(x)];
-  dec.partition(counts);
+  dec.partition_configuration(c.position);
   ParticleStore s = test_support::owned_part(c, dec);
   for (std::size_t i = 0; i < s.n_owned; ++i) s.velocity[i] = tag_velocity(s.gid[i]);
   neighbour::VerletList list(3.5, 0.4);
@@ -203,10 +197,7 @@ TEST(InitialConfiguration, IsTheSameOnEveryRankAndSurvivesDistribution) {
   MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
   EXPECT_EQ(lo, hi) << "ranks generated different configurations";
   parallel::ColumnDecomposition dec(MPI_COMM_WORLD, c.box, 1.0);
-  std::vector<int> counts(dec.grid().count(), 0);
-  if (dec.rank() == 0)
-    for (auto& x : c.position) ++counts[dec.grid().column_of(x)];
-  dec.partition(counts);
+  dec.partition_configuration(c.position);
   ParticleStore s = test_support::owned_part(c, dec);
   std::vector<long long> gids = all_gather_gids(s, 0, s.n_owned);
   std::sort(gids.begin(), gids.end());

@@ -38,6 +38,10 @@ class ColumnDecomposition {
   /// METIS runs on rank 0 with a fixed seed and the result is broadcast.
   void partition(const std::vector<int>& local_counts);
 
+  /// Partition from a whole configuration that every rank holds (counted once, on rank 0).
+  /// Collective.
+  void partition_configuration(const std::vector<Vec3>& positions);
+
   /// Set the owner of every column directly (tests, and the partition predictor).
   /// Every rank must pass the same table; values in [0, size).
   void assign_owners(std::vector<int> owners);
