@@ -399,7 +399,8 @@ std::vector<Field> make_fields() {
       .real("rest_strain", &S::State::rest_strain, "> 0")
       .real("rest_time", &S::State::rest_time, "> 0")
       .real("jam_stress", &S::State::jam_stress, ">= 0")
-      .real("max_time", &S::State::max_time, "> 0");
+      .real("max_time", &S::State::max_time, "> 0")
+      .real("saturation_ratio", &S::State::saturation_ratio, "[0, 1)");
   section(f, "run", &S::run)
       .real("wall_limit", &S::Run::wall_limit, ">= 0")
       .boolean("quiet", &S::Run::quiet);

@@ -23,6 +23,7 @@ FlowStateDetector::FlowStateDetector(FlowStateCriteria c, double stress) : c_(c)
 void FlowStateDetector::record(double time, double strain, double rate) {
   if (!have_initial_) {
     initial_rate_ = std::abs(rate);
+    first_time_ = time;
     have_initial_ = true;
   }
   last_rate_ = rate;
@@ -31,6 +32,39 @@ void FlowStateDetector::record(double time, double strain, double rate) {
   if (samples_.empty() || time - samples_.back().first >= window_ / 20.0) samples_.emplace_back(time, strain);
   // Keep just enough history to span one window.
   while (samples_.size() > 2 && time - samples_[1].first >= window_) samples_.pop_front();
+}
+
+double FlowStateDetector::strain_at(double t) const {
+  // Linear interpolation in the sampled history, the latest state closing it.
+  double t0 = samples_.front().first, g0 = samples_.front().second;
+  if (t <= t0) return g0;
+  for (std::size_t k = 1; k <= samples_.size(); ++k) {
+    const double t1 = k < samples_.size() ? samples_[k].first : last_time_;
+    const double g1 = k < samples_.size() ? samples_[k].second : last_strain_;
+    if (t <= t1) return t1 > t0 ? g0 + (g1 - g0) * (t - t0) / (t1 - t0) : g1;
+    t0 = t1;
+    g0 = g1;
+  }
+  return last_strain_;
+}
+
+bool FlowStateDetector::strain_saturating() const {
+  if (c_.saturation_ratio <= 0.0) return false;
+  // Not in the first 1.5 windows: a decelerating start-up (power-law creep included)
+  // looks saturating over a window that begins with the run.
+  if (last_time_ - first_time_ < 1.5 * window_) return false;
+  // Strain gained in the two halves of the last window.
+  const double mid = strain_at(last_time_ - 0.5 * window_);
+  const double first = std::abs(mid - strain_at(last_time_ - window_));
+  const double second = std::abs(last_strain_ - mid);
+  if (first <= 0.0) return false;  // no motion at all is the plain window test's case
+  const double q = second / first;
+  if (q > c_.saturation_ratio) return false;
+  // Not at the start of a new burst: the current rate is at most the second half's mean.
+  if (std::abs(last_rate_) > second / (0.5 * window_)) return false;
+  // If each half-window keeps gaining q times the previous one, the strain still to come
+  // is second q/(1 - q): the run is arrested when that is below rest_strain.
+  return second * q / (1.0 - q) < c_.rest_strain;
 }
 
 std::optional<FlowState> FlowStateDetector::arrested(double frictional_fraction) const {
@@ -43,14 +77,14 @@ std::optional<FlowState> FlowStateDetector::arrested(double frictional_fraction)
   // it could not add rest_strain in a window anyway (so that a saturated run always ends).
   const double rate_limit = std::max(c_.rest_rate_fraction * initial_rate_, c_.rest_strain / window_);
   const bool rate_collapsed = std::abs(last_rate_) < rate_limit;
-  if (!(strain_saturated && rate_collapsed)) return std::nullopt;
+  if (!(strain_saturated && rate_collapsed) && !strain_saturating()) return std::nullopt;
   if (std::abs(stress_) >= c_.jam_stress && frictional_fraction >= c_.frictional_network_fraction)
     return FlowState::shear_jammed;
   return FlowState::unyielded;
 }
 
 std::vector<double> FlowStateDetector::serialise() const {
-  std::vector<double> d = {have_initial_ ? 1.0 : 0.0, initial_rate_, last_rate_, last_time_, last_strain_};
+  std::vector<double> d = {have_initial_ ? 1.0 : 0.0, initial_rate_, last_rate_, last_time_, last_strain_, first_time_};
   for (const auto& s : samples_) {
     d.push_back(s.first);
     d.push_back(s.second);
@@ -60,13 +94,14 @@ std::vector<double> FlowStateDetector::serialise() const {
 
 void FlowStateDetector::restore(const std::vector<double>& d) {
   samples_.clear();
-  if (d.size() < 5) return;
+  if (d.size() < 6) return;
   have_initial_ = d[0] != 0.0;
   initial_rate_ = d[1];
   last_rate_ = d[2];
   last_time_ = d[3];
   last_strain_ = d[4];
-  for (std::size_t k = 5; k + 1 < d.size(); k += 2) samples_.emplace_back(d[k], d[k + 1]);
+  first_time_ = d[5];
+  for (std::size_t k = 6; k + 1 < d.size(); k += 2) samples_.emplace_back(d[k], d[k + 1]);
 }
 
 }  // namespace jamflow::simulation

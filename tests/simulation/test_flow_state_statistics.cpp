@@ -37,6 +37,48 @@ TEST(FlowState, DecayingRateIsArrestedOnceTheWindowHasPassed) {
   EXPECT_EQ(*v, FlowState::unyielded);  // low stress
 }
 
+// Strain saturating exponentially, gamma = A (1 - exp(-t/tau)) with tau = window/5: over the
+// window it still gains more than rest_strain (no apparent-viscosity verdict), but its halves
+// decay by exp(-2.5) and the extrapolated strain to come, A e^{-t/tau}, is tiny.
+TEST(FlowState, ExponentiallySaturatingStrainIsArrestedBeforeTheViscosityWindowWould) {
+  FlowStateCriteria c = defaults();
+  c.rest_time = 10.0;
+  const double sigma = 0.1, window = c.rest_time / sigma, tau = window / 5.0, A = 0.3;
+  auto run_until = [&](FlowStateCriteria crit, double t_end) {
+    FlowStateDetector d(crit, sigma);
+    for (double t = 0; t <= t_end; t += 0.5) d.record(t, A * (1 - std::exp(-t / tau)), A / tau * std::exp(-t / tau));
+    return d.arrested(0.0);
+  };
+  // At 1.6 windows the last window gained A (e^{-3} - e^{-8}) = 0.015 > rest_strain: the window
+  // test alone has no verdict yet; the saturation test has one (halves 0.0137, 0.0011).
+  const double t = 1.6 * window;
+  ASSERT_GT(A * (std::exp(-(t - window) / tau) - std::exp(-t / tau)), c.rest_strain);
+  auto v = run_until(c, t);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(*v, FlowState::unyielded);
+  FlowStateCriteria off = c;
+  off.saturation_ratio = 0.0;
+  EXPECT_FALSE(run_until(off, t).has_value());
+  // Not in the first 1.5 windows, however saturated the start looks.
+  EXPECT_FALSE(run_until(c, 1.4 * window).has_value());
+}
+
+// Andrade (power-law) creep gamma = B t^{1/3} never stops: its half-window gains approach
+// each other, so it must never be called saturating, however long it runs.
+TEST(FlowState, PowerLawCreepIsNeverCalledSaturating) {
+  FlowStateCriteria c = defaults();
+  c.rest_time = 10.0;
+  const double sigma = 0.1, window = c.rest_time / sigma;
+  const double B = 0.1 / std::cbrt(window);  // strain over [4W, 5W] = 0.012 > rest_strain
+  FlowStateDetector d(c, sigma);
+  bool ever = false;
+  for (double t = 0.5; t <= 5 * window; t += 0.5) {
+    d.record(t, B * std::cbrt(t), B / 3.0 / std::cbrt(t * t));
+    if (d.arrested(0.0)) ever = true;
+  }
+  EXPECT_FALSE(ever);
+}
+
 TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
   const double sigma = 50.0;
   FlowStateDetector d(defaults(), sigma);

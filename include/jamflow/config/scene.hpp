@@ -124,8 +124,9 @@ struct Scene {
     double rest_time = 50.0;
     double jam_stress = 10.0;        ///< sigma0
     double max_time = 1e9;
+    double saturation_ratio = 0.5;   ///< 0 disables the saturating-strain test
     auto tie() const {
-      return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time);
+      return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time, saturation_ratio);
     }
   };
   struct Run {

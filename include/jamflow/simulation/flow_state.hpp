@@ -5,7 +5,10 @@
 // max(`rest_rate_fraction` x the rate at the start, rest_strain/window): an apparent
 // viscosity above rest_time/rest_strain (5000 by default) at any stress. An arrested run is `shear_jammed` when
 // the imposed stress is at least `jam_stress` and most contacts are frictional (a
-// frictional network carries the load), else `unyielded`.
+// frictional network carries the load), else `unyielded`. A run whose strain is visibly
+// saturating is arrested sooner: the second half of the window gained at most
+// `saturation_ratio` of the first half (checked from 1.5 windows into the run on), and the geometric extrapolation of that decay
+// leaves less than rest_strain still to come.
 #include <deque>
 #include <optional>
 #include <string>
@@ -22,6 +25,7 @@ struct FlowStateCriteria {
   double rest_time = 50.0;
   double jam_stress = 10.0;
   double frictional_network_fraction = 0.5;
+  double saturation_ratio = 0.5;  ///< 0 disables the saturation test
 };
 
 class FlowStateDetector {
@@ -43,6 +47,9 @@ class FlowStateDetector {
   double initial_rate_ = 0.0;
   bool have_initial_ = false;
   double last_rate_ = 0.0, last_time_ = 0.0, last_strain_ = 0.0;
+  double first_time_ = 0.0;  ///< time of the first record (start of this run's history)
+  double strain_at(double time) const;   ///< interpolated in the kept history
+  bool strain_saturating() const;        ///< geometric decay over the last window
   double window_ = 50.0;  ///< rest_time in time units: rest_time eta0/|sigma|
   std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= rest_time/20
 };
