@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Collect `jamflow run` timings into a scaling CSV (used by strong_scaling.sh, weak_scaling.sh).
+"""Collect `jamflow run` timings into a scaling CSV (used by bench/scaling.sh).
 
   collect_scaling.py append --csv FILE --mode strong|weak --n N --ranks P --wall SECONDS
                             --rc EXIT_STATUS --run-dir DIR

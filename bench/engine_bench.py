@@ -3,6 +3,7 @@
 
   engine_bench.py steps  --jamflow J --out bench/results/engine_steps   [--ranks 1 2] [--n 500 2000] [--stress 1 50]
   engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
+  engine_bench.py local  --jamflow J --config STEADY.dat [--n 500] [--stress 1] [--strain 0.02]
 
 `steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
 configuration; reports wall time per step and per unit strain, steps per strain, CG
@@ -11,6 +12,10 @@ iterations per step and the phase split from timings.json.
 lubrication cut-off, squeeze-only lubrication), each compared with a tight reference run
 (disp_max 2.5e-4, rtol 1e-10): cost per strain and the difference of the time-averaged eta_r
 over the same strain window. Results as CSV + markdown with machine, command, ranks, date.
+`local`: the same variants over a short window (default strain 0.02) from a steady
+configuration, short enough that trajectories have not separated chaotically: the differences
+from the reference (time-averaged eta_r over the window, largest particle displacement
+difference at its end) are the numerical errors themselves, not chaotic noise.
 """
 import argparse
 import csv
@@ -92,18 +97,78 @@ def steps(args):
           f"first strain units after start-up are not steady state, so steps/strain is indicative.")
 
 
+def read_positions(path):
+    """Positions (gid order) and box of an LF_DEM-format configuration file."""
+    with open(path) as f:
+        lines = f.readlines()
+    box = [float(v) for v in lines[1].split()[4:7]]
+    shift = float(lines[1].split()[9])
+    pos = [[float(v) for v in line.split()[:3]] for line in lines[2:] if line.strip()]
+    return pos, box, shift
+
+
+def max_displacement_difference(a, b):
+    """Largest |x_a - x_b| over particles, through the Lees-Edwards periodic images (x flow, y gradient)."""
+    pa, box, shift = read_positions(a)
+    pb, _, _ = read_positions(b)
+    worst = 0.0
+    for p, q in zip(pa, pb):
+        d = [p[k] - q[k] for k in range(3)]
+        ny = round(d[1] / box[1])
+        d[1] -= ny * box[1]
+        d[0] -= ny * shift
+        d[0] -= round(d[0] / box[0]) * box[0]
+        d[2] -= round(d[2] / box[2]) * box[2]
+        worst = max(worst, sum(x * x for x in d) ** 0.5)
+    return worst
+
+
+VARIANTS = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.5e-4", "solver.ksp_rtol=1e-10"]),
+            ("default (disp_max 1e-3, rtol 1e-8)", []),
+            ("disp_max 2e-3", ["integrator.disp_max=2e-3"]),
+            ("disp_max 4e-3", ["integrator.disp_max=4e-3"]),
+            ("rtol 1e-6", ["solver.ksp_rtol=1e-6"]),
+            ("rtol 1e-4", ["solver.ksp_rtol=1e-4"]),
+            ("lubrication cut-off 0.25", ["lubrication.max_gap=0.25"]),
+            ("squeeze-only lubrication", ["lubrication.model=\"normal\""]),
+            ("Euler, disp_max 1e-3", ["integrator.method=\"euler\""]),
+            ("Euler, disp_max 5e-4", ["integrator.method=\"euler\"", "integrator.disp_max=5e-4"])]
+
+
+def local(args):
+    base = [f"shear.stress={args.stress[0]}", f"shear.strain={args.strain}",
+            f"output.data_interval={args.strain / 4}", "output.checkpoint_interval=0",
+            f"particles.configuration=\"{os.path.abspath(args.config)}\""]
+    header = ["N", "variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff", "max_dx"]
+    table, commands, ref, ref_out = [], [], None, None
+    n = None
+    for k, (name, sets) in enumerate(VARIANTS):
+        out = os.path.join(args.work, f"local_{os.path.basename(args.config)}_{k}")
+        t, rows, cmd = run(args.jamflow, 1, out, base + sets)
+        commands.append(cmd)
+        n = n or len(read_positions(os.path.join(out, "final_configuration.dat"))[0])
+        strain = float(rows[-1]["strain"])
+        eta = mean_eta(rows, 0.0)
+        if ref is None:
+            ref, ref_out = eta, out
+        dx = max_displacement_difference(os.path.join(out, "final_configuration.dat"),
+                                         os.path.join(ref_out, "final_configuration.dat"))
+        loop = t["seconds"]["total"] - t["seconds"]["output"]
+        table.append([n, name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
+                      f"{eta:.6g}", f"{abs(eta - ref) / ref:.2e}", f"{dx:.2e}"])
+        print(table[-1], flush=True)
+    write(args.out, f"speed_vs_local_error_N{n}", header, table, commands,
+          f"N = {n}, phi = 0.56, sigma = {args.stress[0]} sigma0, F_A = 0, 1 rank; strain {args.strain} from the "
+          f"steady configuration {args.config}. eta_r is time-averaged over the window (sigma Delta t / Delta strain); "
+          f"max_dx is the largest difference of a particle's position from the reference run at the end of the "
+          f"window, in a. Over so short a window the trajectories have not separated chaotically, so both columns "
+          f"measure the numerical error of each setting.")
+
+
 def error(args):
     base = [f"particles.count={args.n[0]}", f"shear.stress={args.stress[0]}", f"shear.strain={args.strain}",
             "output.data_interval=0.01", "output.checkpoint_interval=0"]
-    variants = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.5e-4", "solver.ksp_rtol=1e-10"]),
-                ("default (disp_max 1e-3, rtol 1e-8)", []),
-                ("disp_max 2e-3", ["integrator.disp_max=2e-3"]),
-                ("disp_max 4e-3", ["integrator.disp_max=4e-3"]),
-                ("rtol 1e-6", ["solver.ksp_rtol=1e-6"]),
-                ("rtol 1e-4", ["solver.ksp_rtol=1e-4"]),
-                ("lubrication cut-off 0.25", ["lubrication.max_gap=0.25"]),
-                ("squeeze-only lubrication", ["lubrication.model=\"normal\""]),
-                ("Euler, disp_max 1e-3", ["integrator.method=\"euler\""])]
+    variants = VARIANTS
     header = ["variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff"]
     table, commands, ref = [], [], None
     for k, (name, sets) in enumerate(variants):
@@ -128,7 +193,8 @@ def error(args):
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["steps", "error"])
+    p.add_argument("what", choices=["steps", "error", "local"])
+    p.add_argument("--config", help="steady configuration file for `local`")
     p.add_argument("--jamflow", required=True)
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     p.add_argument("--work", default="/tmp/jamflow_bench")
@@ -137,4 +203,4 @@ if __name__ == "__main__":
     p.add_argument("--ranks", type=int, nargs="+", default=[1])
     p.add_argument("--strain", type=float, default=0.1)
     a = p.parse_args()
-    steps(a) if a.what == "steps" else error(a)
+    {"steps": steps, "error": error, "local": local}[a.what](a)

@@ -3,6 +3,7 @@
 Matplotlib runs with the Agg backend, so the tools need no display. Call them with
 /usr/bin/python3 (Debian's, which has numpy, matplotlib and h5py).
 """
+import argparse
 import csv
 import json
 import math
@@ -68,6 +69,36 @@ def groups(columns, keys=("phi", "F_A")):
     """Distinct value tuples of the key columns, sorted."""
     tuples = sorted({tuple(float(columns[k][i]) for k in keys) for i in range(len(columns[keys[0]]))})
     return tuples
+
+
+def rate_plot_args(description):
+    """--table/--phi/--out, the arguments of the per-rate plots of a flow-curve table."""
+    parser = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--table", required=True, help="flow-curve table CSV")
+    parser.add_argument("--phi", type=float, help="only this volume fraction")
+    parser.add_argument("--out", required=True, help="output PNG")
+    return parser.parse_args()
+
+
+def flowing_rows(args, required, keep=None, what="flowing rows with a positive shear rate"):
+    """Flowing rows with a positive rate (and `keep(table)`), at args.phi if given; fails if none."""
+    table = read_csv(args.table, required=("phi", "F_A", "shear_rate", "state") + tuple(required))
+    mask = (table["state"] == "flowing") & (table["shear_rate"] > 0)
+    if keep is not None:
+        mask &= keep(table)
+    if args.phi is not None:
+        mask &= near(table["phi"], args.phi)
+    data = select(table, mask)
+    if len(data["phi"]) == 0:
+        fail(f"no {what} match the selection")
+    return data
+
+
+def by_rate(data):
+    """(phi, F_A, rows sorted by shear rate) for each (phi, F_A) group."""
+    for phi, fa in groups(data):
+        rows = select(data, near(data["phi"], phi) & near(data["F_A"], fa))
+        yield phi, fa, select(rows, np.argsort(rows["shear_rate"]))
 
 
 def save(fig, path):

@@ -5,32 +5,15 @@ Input: the flow-curve table (columns phi, F_A, shear_rate, N2, N2_err, state); f
 Output: a PNG (log axes; rows with -N2 <= 0 are left out of the log plot).
 Example: plot_n2_rate.py --table table.csv --phi 0.56 --out figS7.png
 """
-import argparse
-
-import numpy as np
-
 import jamflow_plotlib as jp
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--table", required=True, help="flow-curve table CSV")
-    parser.add_argument("--phi", type=float, help="only this volume fraction")
-    parser.add_argument("--out", required=True, help="output PNG")
-    args = parser.parse_args()
-    table = jp.read_csv(args.table, required=("phi", "F_A", "shear_rate", "N2", "state"))
-    mask = (table["state"] == "flowing") & (table["shear_rate"] > 0) & (-table["N2"] > 0)
-    if args.phi is not None:
-        mask &= jp.near(table["phi"], args.phi)
-    data = jp.select(table, mask)
-    if len(data["phi"]) == 0:
-        jp.fail("no flowing rows with -N2 > 0 match the selection")
+    args = jp.rate_plot_args(__doc__)
+    data = jp.flowing_rows(args, ("N2",), keep=lambda t: -t["N2"] > 0, what="flowing rows with -N2 > 0")
     fig, ax = jp.new_figure()
-    for phi, fa in jp.groups(data):
-        rows = jp.select(data, jp.near(data["phi"], phi) & jp.near(data["F_A"], fa))
-        order = np.argsort(rows["shear_rate"])
-        err = rows["N2_err"][order] if "N2_err" in rows else None
-        ax.errorbar(rows["shear_rate"][order], -rows["N2"][order], yerr=err, fmt="o--", ms=4, lw=0.8,
+    for phi, fa, rows in jp.by_rate(data):
+        ax.errorbar(rows["shear_rate"], -rows["N2"], yerr=rows.get("N2_err"), fmt="o--", ms=4, lw=0.8,
                     label=f"$\\phi$={phi:g}, $F_A$={fa:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")

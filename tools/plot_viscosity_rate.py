@@ -5,32 +5,15 @@ Input: the flow-curve table (columns phi, F_A, shear_rate, eta_r, eta_r_err, sta
 Output: a PNG.
 Example: plot_viscosity_rate.py --table table.csv --phi 0.56 --out figS2a.png
 """
-import argparse
-
-import numpy as np
-
 import jamflow_plotlib as jp
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--table", required=True, help="flow-curve table CSV")
-    parser.add_argument("--phi", type=float, help="only this volume fraction")
-    parser.add_argument("--out", required=True, help="output PNG")
-    args = parser.parse_args()
-    table = jp.read_csv(args.table, required=("phi", "F_A", "shear_rate", "eta_r", "state"))
-    mask = (table["state"] == "flowing") & (table["shear_rate"] > 0)
-    if args.phi is not None:
-        mask &= jp.near(table["phi"], args.phi)
-    data = jp.select(table, mask)
-    if len(data["phi"]) == 0:
-        jp.fail("no flowing rows with a positive shear rate match the selection")
+    args = jp.rate_plot_args(__doc__)
+    data = jp.flowing_rows(args, ("eta_r",))
     fig, ax = jp.new_figure()
-    for phi, fa in jp.groups(data):
-        rows = jp.select(data, jp.near(data["phi"], phi) & jp.near(data["F_A"], fa))
-        order = np.argsort(rows["shear_rate"])
-        ax.plot(rows["shear_rate"][order], rows["eta_r"][order], "o--", ms=4, lw=0.8,
-                label=f"$\\phi$={phi:g}, $F_A$={fa:g}")
+    for phi, fa, rows in jp.by_rate(data):
+        ax.plot(rows["shear_rate"], rows["eta_r"], "o--", ms=4, lw=0.8, label=f"$\\phi$={phi:g}, $F_A$={fa:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\dot\gamma/\dot\gamma_0$")

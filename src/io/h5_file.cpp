@@ -137,6 +137,29 @@ void write_attribute_array(hid_t file, const std::string& object, const std::str
   check_status(H5Awrite(attr.get(), native_type<T>(), values), fname, "write attribute " + name);
 }
 
+/// Creates dataset `name` of n_total rows x ncols and writes this rank's rows
+/// [first, first + n_rows) from `data` collectively (every rank calls it; n_rows may be 0).
+template <class T>
+void create_and_write_rows(hid_t file, hid_t dxpl, const std::string& fname, const std::string& name,
+                           std::int64_t n_total, std::int64_t first, std::int64_t n_rows, int ncols,
+                           const T* data) {
+  if (link_exists(file, name))
+    throw std::invalid_argument("H5Writer '" + fname + "': dataset " + name + " written twice");
+  Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, fname, "H5Pcreate");
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  Handle fspace = make_space(n_total, ncols, fname);
+  Handle ds = checked(H5Dcreate2(file, name.c_str(), native_type<T>(), fspace.get(), lcpl.get(),
+                                 H5P_DEFAULT, H5P_DEFAULT),
+                      H5Dclose, fname, "create dataset " + name);
+  if (n_total == 0) return;
+  select_rows(fspace.get(), first, n_rows, ncols);
+  Handle mspace = memory_space(n_rows, ncols, fname);
+  const T dummy{};  // HDF5 wants a non-null buffer even for an empty selection
+  check_status(H5Dwrite(ds.get(), native_type<T>(), mspace.get(), fspace.get(), dxpl,
+                        n_rows == 0 || data == nullptr ? &dummy : data),
+               fname, "write dataset " + name);
+}
+
 /// True on every rank if all ranks hold the same bytes (bitwise AND == bitwise OR).
 bool same_on_all_ranks(MPI_Comm comm, std::uint64_t bits) {
   std::uint64_t band = 0, bor = 0;
@@ -288,22 +311,8 @@ void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::
     throw std::invalid_argument("write_rows_by_gid(" + name + "): the gids of all ranks must be "
                                 "a permutation of 0.." + std::to_string(n_total - 1));
 
-  hid_t file = state_->file.get();
-  if (link_exists(file, name))
-    throw std::invalid_argument("H5Writer '" + path_ + "': dataset " + name + " written twice");
-  Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, path_, "H5Pcreate");
-  H5Pset_create_intermediate_group(lcpl.get(), 1);
-  Handle fspace = make_space(n_total, ncols, path_);
-  Handle ds = checked(H5Dcreate2(file, name.c_str(), native_type<T>(), fspace.get(), lcpl.get(),
-                                 H5P_DEFAULT, H5P_DEFAULT),
-                      H5Dclose, path_, "create dataset " + name);
-  if (n_total == 0) return;
-  select_rows(fspace.get(), block0, block_rows, ncols);
-  Handle mspace = memory_space(block_rows, ncols, path_);
-  const T dummy{};  // HDF5 wants a non-null buffer even for an empty selection
-  check_status(H5Dwrite(ds.get(), native_type<T>(), mspace.get(), fspace.get(),
-                        state_->dxpl.get(), block.empty() ? &dummy : block.data()),
-               path_, "write dataset " + name);
+  create_and_write_rows(state_->file.get(), state_->dxpl.get(), path_, name, n_total, block0, block_rows, ncols,
+                        block.empty() ? nullptr : block.data());
 }
 
 template <class T>
@@ -321,23 +330,7 @@ void H5Writer::concat_impl(const std::string& name, const T* values, std::size_t
   MPI_Allgather(&n_local, 1, MPI_INT64_T, per_rank.data(), 1, MPI_INT64_T, comm_);
 
   hid_t file = state_->file.get();
-  if (link_exists(file, name))
-    throw std::invalid_argument("H5Writer '" + path_ + "': dataset " + name + " written twice");
-  Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, path_, "H5Pcreate");
-  H5Pset_create_intermediate_group(lcpl.get(), 1);
-  Handle fspace = make_space(n_total, ncols, path_);
-  Handle ds = checked(H5Dcreate2(file, name.c_str(), native_type<T>(), fspace.get(), lcpl.get(),
-                                 H5P_DEFAULT, H5P_DEFAULT),
-                      H5Dclose, path_, "create dataset " + name);
-  if (n_total > 0) {
-    select_rows(fspace.get(), offset, n_local, ncols);
-    Handle mspace = memory_space(n_local, ncols, path_);
-    const T dummy{};  // HDF5 wants a non-null buffer even for an empty selection
-    check_status(H5Dwrite(ds.get(), native_type<T>(), mspace.get(), fspace.get(),
-                          state_->dxpl.get(), n_local == 0 ? &dummy : values),
-                 path_, "write dataset " + name);
-  }
-  ds.reset();
+  create_and_write_rows(file, state_->dxpl.get(), path_, name, n_total, offset, n_local, ncols, values);
   write_attribute_array(file, name, "rows_per_rank", per_rank.data(), size, false, path_);
 }
 
