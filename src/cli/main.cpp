@@ -75,7 +75,16 @@ int run_command(const RunArgs& a) {
     report(std::string("jamflow run: ") + e.what());
     return jamflow::simulation::kBadInput;
   } catch (const std::exception& e) {
-    report(std::string("jamflow run: ") + e.what());
+    // Bad input above is found alike on every rank; anything else may be one rank's alone,
+    // with the others waiting in a collective call: stop them all rather than hang.
+    int size = 1;
+    MPI_Comm_size(PETSC_COMM_WORLD, &size);
+    if (size == 1) {
+      report(std::string("jamflow run: ") + e.what());
+      return jamflow::simulation::kFailed;
+    }
+    std::cerr << "jamflow run: error on rank " << world_rank() << ": " << e.what() << std::endl;
+    MPI_Abort(PETSC_COMM_WORLD, jamflow::simulation::kFailed);
     return jamflow::simulation::kFailed;
   }
 }

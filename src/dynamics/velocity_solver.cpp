@@ -148,13 +148,13 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
 
   if (drive.control == Control::stress) {
     if (!(g[0].xy > 0.0))
-      throw std::runtime_error("stress control: the rate-proportional shear stress is not positive (" +
+      throw RunFailure("stress control: the rate-proportional shear stress is not positive (" +
                                std::to_string(g[0].xy) + "); the resistance is not dissipative");
     mo.rate = (drive.target - g[1].xy) / g[0].xy;  // method 5.2, step 3
   } else {
     mo.rate = drive.target;
   }
-  if (!std::isfinite(mo.rate)) throw std::runtime_error("velocity solve: the shear rate is not finite");
+  if (!std::isfinite(mo.rate)) throw RunFailure("velocity solve: the shear rate is not finite");
   mo.shear_stress = mo.rate * g[0].xy + g[1].xy;
 
   mo.u.resize(s.size());

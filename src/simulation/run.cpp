@@ -99,6 +99,8 @@ class Run {
   bool root() const { return rank_ == 0; }
   void build_engine(const Configuration& config, const std::vector<int>& owners);
   int loop();
+  int fail_together(const std::string& why);  ///< a failure every rank threw (RunFailure, SolverError)
+  int fail_alone(const std::string& why);     ///< anything else: possibly this rank only; aborts all
   void write_row();
   void adapt_stiffness(double max_overlap);
   void checkpoint();
@@ -371,27 +373,44 @@ int Run::loop() {
       }
       progress(false);
     }
-  } catch (const std::logic_error& e) {
-    // An internal inconsistency can be detected on one rank only, while the others wait in a
-    // collective call: stop them all rather than hang (the last checkpoint is kept).
-    std::fprintf(stderr, "jamflow run: internal error on rank %d at strain %.6g: %s\n", rank_, run_strain(),
-                 e.what());
-    if (size_ > 1) MPI_Abort(comm_, kFailed);
-    return kFailed;
+    progress(true);
+    finish(*verdict);
+  } catch (const dynamics::RunFailure& e) {
+    return fail_together(e.what());
+  } catch (const hydro::SolverError& e) {
+    return fail_together(e.what());
   } catch (const std::exception& e) {
-    // A failed run keeps its last good checkpoint and says why.
-    if (root()) {
-      fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", run_strain(), state_.step,
-                 e.what());
-      nlohmann::json j = {{"error", e.what()}, {"strain", run_strain()}, {"step", state_.step},
-                          {"time", state_.time}};
-      io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
-    }
-    return kFailed;
+    return fail_alone(e.what());
   }
-  progress(true);
-  finish(*verdict);
   return kFinished;
+}
+
+int Run::fail_together(const std::string& why) {
+  // Every rank threw the same failure from reduced data: stop cleanly, keep the last good
+  // checkpoint and say why.
+  if (root()) {
+    fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", run_strain(), state_.step, why);
+    nlohmann::json j = {{"error", why}, {"strain", run_strain()}, {"step", state_.step}, {"time", state_.time}};
+    io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+  }
+  return kFailed;
+}
+
+int Run::fail_alone(const std::string& why) {
+  // Anything else (an internal inconsistency, a PETSc or I/O error) may be raised on this rank
+  // alone while the others wait in a collective call: record it here and stop every rank
+  // rather than hang. The last checkpoint is kept.
+  std::fprintf(stderr, "jamflow run: error on rank %d at strain %.6g, step %lld: %s\n", rank_, run_strain(),
+               state_.step, why.c_str());
+  try {
+    nlohmann::json j = {{"error", why}, {"rank", rank_}, {"strain", run_strain()}, {"step", state_.step},
+                        {"time", state_.time}};
+    io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+  } catch (const std::exception&) {
+    // The diagnosis is on stderr; the failure file is a courtesy.
+  }
+  if (size_ > 1) MPI_Abort(comm_, kFailed);
+  return kFailed;
 }
 
 nlohmann::json estimate_json(const Estimate& e) { return {{"mean", e.mean}, {"stderr", e.stderr}}; }

@@ -50,12 +50,6 @@ struct StepReport {
          seconds_rebuild = 0.0;
 };
 
-/// Thrown when a run cannot continue (NaN, overlap blow-up, solver failure upstream).
-class RunFailure : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 class Integrator {
  public:
   Integrator(Domain& domain, VelocitySolver& solver, pairs::InteractionModel& model, StepSettings settings);

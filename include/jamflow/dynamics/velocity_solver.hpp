@@ -10,6 +10,7 @@
 // breakdown (outputs) also splits u_indep by force kind, one solve per kind present.
 #include <mpi.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,14 @@
 #include "jamflow/stress/stress.hpp"
 
 namespace jamflow::dynamics {
+
+/// Thrown when a run cannot continue (NaN, overlap blow-up, a non-dissipative resistance).
+/// Thrown collectively: every rank decides on global (reduced) data and throws together, so a
+/// run can stop cleanly; anything else thrown on one rank aborts all ranks (simulation/run.cpp).
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 enum class Control { stress, rate };
 
