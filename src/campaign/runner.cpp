@@ -389,7 +389,7 @@ std::vector<std::string> point_command(const CampaignSpec& spec, const std::vect
   argv.push_back((fs::path(dir) / "scene.toml").string());
   for (const auto& set : point.sets) argv.insert(argv.end(), {"--set", set});
   if (point.previous)
-    argv.insert(argv.end(), {"--set", configuration_override(final_configuration_path(run_dir(spec, points.at(*point.previous))))});
+    argv.insert(argv.end(), {"--continue-from", run_dir(spec, points.at(*point.previous))});
   argv.insert(argv.end(), {"--out", dir, "--quiet"});
   if (!opts.petsc_options.empty()) {
     argv.push_back("--");

@@ -462,10 +462,6 @@ std::string final_configuration_path(const std::string& run_dir) {
   return (fs::path(run_dir) / "final_configuration.dat").string();
 }
 
-std::string configuration_override(const std::string& configuration_file) {
-  return "particles.configuration=" + toml_basic_string(configuration_file);
-}
-
 std::string shell_quote(const std::string& word) {
   const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || std::string("_./=+-:,@%").find(c) != std::string::npos;

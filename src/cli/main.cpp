@@ -15,6 +15,7 @@
 #include "jamflow/config/scene.hpp"
 #include "jamflow/interactions/force_profile.hpp"
 #include "jamflow/model/commands.hpp"
+#include "jamflow/simulation/continuation.hpp"
 #include "jamflow/simulation/run.hpp"
 
 #ifndef JAMFLOW_VERSION
@@ -44,7 +45,7 @@ void insert_petsc_options(const std::vector<std::string>& tokens) {
 }
 
 struct RunArgs {
-  std::string scene, out = "out", restart;
+  std::string scene, out = "out", restart, continue_from;
   std::vector<std::string> sets;
   bool quiet = false;
 };
@@ -65,7 +66,17 @@ int run_command(const RunArgs& a) {
       report("jamflow run: a scene file is required (or --restart DIR)");
       return jamflow::simulation::kBadInput;
     }
-    const auto scene = jamflow::config::load_scene(a.scene, a.sets);
+    if (!a.continue_from.empty() && !a.restart.empty()) {
+      report("jamflow run: --continue-from and --restart exclude each other (allowed: one of them)");
+      return jamflow::simulation::kBadInput;
+    }
+    std::vector<std::string> sets = a.sets;
+    if (!a.continue_from.empty()) {
+      // The continuation's overrides first, so that the user's --set win.
+      sets = jamflow::simulation::continuation_overrides(a.continue_from, jamflow::config::load_scene(a.scene, a.sets));
+      sets.insert(sets.end(), a.sets.begin(), a.sets.end());
+    }
+    const auto scene = jamflow::config::load_scene(a.scene, sets);
     insert_petsc_options(jamflow::config::petsc_options(scene));
     return jamflow::simulation::run_scene(PETSC_COMM_WORLD, scene, o);
   } catch (const jamflow::config::SceneError& e) {
@@ -138,6 +149,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--set", run.sets, "override a scene key: section.key=value (repeatable)");
   run_cmd->add_option("--out", run.out, "output folder")->capture_default_str();
   run_cmd->add_option("--restart", run.restart, "continue the run in this folder from its checkpoint");
+  run_cmd->add_option("--continue-from", run.continue_from,
+                      "start from the final configuration of the finished run in this folder (adaptive kn "
+                      "rescaled to the new stress)");
   run_cmd->add_flag("--quiet", run.quiet, "no progress output");
 
   std::string table, out_dir = "fit";

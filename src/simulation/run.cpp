@@ -234,7 +234,7 @@ void Run::adapt_stiffness(double max_overlap) {
   // single noisy interval cannot swing it (docs/flow-states.md, "contact stiffness").
   if (max_overlap <= 0.0) return;
   const double factor = std::clamp(max_overlap / scene_.contact.overlap_target, 0.7, 1.5);
-  model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, 10.0, 1e8));
+  model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, config::kAdaptiveKnMin, config::kAdaptiveKnMax));
 }
 
 void Run::checkpoint() {

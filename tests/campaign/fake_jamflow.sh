@@ -1,6 +1,6 @@
 #!/bin/bash
 # Test double for the `jamflow run` process contract (docs/campaigns.md); it does no physics.
-#   fake_jamflow.sh run SCENE [--set k=v]... --out DIR [--quiet] [-- ...]
+#   fake_jamflow.sh run SCENE [--set k=v]... [--continue-from PREV] --out DIR [--quiet] [-- ...]
 #   fake_jamflow.sh run --restart DIR [--quiet]
 # Behaviour, chosen by the environment (a run folder name that contains the pattern):
 #   FAKE_JAMFLOW_FAIL=pattern   exit 3 with a diagnosis on stderr
@@ -8,11 +8,12 @@
 #   FAKE_JAMFLOW_SLEEP=seconds  sleep before finishing (default 0.2)
 #   FAKE_JAMFLOW_LOG=file       append "start|end NAME MODE ARGS" lines (MODE fresh|restart)
 # Finishing writes DIR/final_configuration.dat and then DIR/summary.json (via rename).
-# A particles.configuration override must name an existing file (else exit 2, as the engine).
+# A particles.configuration override must name an existing file, and --continue-from a folder
+# with final_configuration.dat (else exit 2, as the engine).
 set -u
 [ "${1:-}" = run ] || { echo "fake: expected 'run'" >&2; exit 2; }
 shift
-mode=fresh dir="" scene="" sets=()
+mode=fresh dir="" scene="" sets=() from=""
 if [ "${1:-}" = --restart ]; then
   mode=restart dir=${2:?}
   shift 2
@@ -24,6 +25,7 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --set) sets+=("$2"); shift 2 ;;
     --out) dir=$2; shift 2 ;;
+    --continue-from) from=$2; shift 2 ;;
     --quiet) shift ;;
     --) break ;;
     *) echo "fake: unknown argument $1" >&2; exit 2 ;;
@@ -31,7 +33,10 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$dir" ] || { echo "fake: missing --out" >&2; exit 2; }
 name=$(basename "$dir")
-log() { [ -n "${FAKE_JAMFLOW_LOG:-}" ] && echo "$1 $name $mode ${sets[*]+${sets[*]}}" >> "$FAKE_JAMFLOW_LOG"; return 0; }
+log() {
+  [ -n "${FAKE_JAMFLOW_LOG:-}" ] && echo "$1 $name $mode ${sets[*]+${sets[*]}}${from:+ --continue-from $from}" >> "$FAKE_JAMFLOW_LOG"
+  return 0
+}
 mkdir -p "$dir"
 if [ "$mode" = restart ]; then
   [ -f "$dir/checkpoint.h5" ] || { echo "fake: no checkpoint in $dir" >&2; exit 2; }
@@ -50,6 +55,7 @@ for s in ${sets[@]+"${sets[@]}"}; do
   esac
 done
 if [ -n "$conf" ] && [ ! -f "$conf" ]; then echo "fake: particles.configuration: no file $conf" >&2; exit 2; fi
+if [ -n "$from" ] && [ ! -f "$from/final_configuration.dat" ]; then echo "fake: --continue-from: no $from/final_configuration.dat" >&2; exit 2; fi
 log start
 sleep "${FAKE_JAMFLOW_SLEEP:-0.2}"
 if [ -n "${FAKE_JAMFLOW_FAIL:-}" ] && [[ "$name" == *"$FAKE_JAMFLOW_FAIL"* ]]; then

@@ -204,11 +204,11 @@ continuation = true
   for (std::size_t i = 0; i < log.size(); ++i) (log[i].event == "start" ? start : end)[log[i].folder] = i;
   EXPECT_LT(end.at("phi0.56_stress0.1"), start.at("phi0.56_stress1"));
   EXPECT_LT(end.at("phi0.56_stress1"), start.at("phi0.56_stress10"));
-  const std::string conf = (dir / "runs" / "phi0.56_stress1" / "final_configuration.dat").string();
+  const std::string previous = (dir / "runs" / "phi0.56_stress1").string();
   bool found = false;
   for (const auto& l : log)
     if (l.event == "start" && l.folder == "phi0.56_stress10")
-      found = l.args.find("particles.configuration=\"" + conf + "\"") != std::string::npos;
+      found = l.args.find("--continue-from " + previous) != std::string::npos;
   EXPECT_TRUE(found);
   // The failed point blocks the rest of its chain.
   auto status = by_folder(status_of(dir / "runs"));

@@ -190,7 +190,6 @@ continuation = true
   EXPECT_EQ(points[3].chain, 1u);
   EXPECT_EQ(points[5].chain, 1u);
   EXPECT_EQ(final_configuration_path("/r/x"), "/r/x/final_configuration.dat");
-  EXPECT_EQ(configuration_override("/r/a b/c.dat"), "particles.configuration=\"/r/a b/c.dat\"");
 }
 
 TEST(CampaignSpec, ShellQuote) {

@@ -168,9 +168,9 @@ launcher = "env"
   EXPECT_TRUE(fs::exists(job / "phi0.58_stress0.1" / "summary.json"));
   EXPECT_TRUE(fs::exists(job / "phi0.58_stress1" / "summary.json"));
   const std::string chain_log = read_text(log);
-  const std::string conf = (job / "phi0.58_stress0.1" / "final_configuration.dat").string();
+  const std::string previous = (job / "phi0.58_stress0.1").string();
   EXPECT_NE(chain_log.find("start phi0.58_stress1 fresh particles.volume_fraction=0.58 shear.stress=1 "
-                           "particles.configuration=\"" + conf + "\""),
+                           "--continue-from " + previous),
             std::string::npos) << chain_log;
   // The sequential script then runs the rest and skips what is finished.
   ASSERT_EQ(sh(env + "bash '" + (job / "run_all.sh").string() + "' > /dev/null"), 0);

@@ -18,6 +18,7 @@ cases = [
     (["run", scene, "--set", "shear.stress"], "missing '='"),
     (["run", scene, "--set", "particles.count=12"], "box edge"),  # box too small for the pair range
     (["run", "--restart", os.path.join(work, "nowhere")], "cannot read"),
+    (["run", scene, "--continue-from", os.path.join(work, "nowhere")], "--continue-from"),
 ]
 failures = 0
 # A run that fails (overlap blow-up: contacts far too soft for the stress) exits 3 with a
@@ -47,6 +48,28 @@ s2 = last_strain(wall)
 ok = (p1.returncode == 4 and p2.returncode == 4 and os.path.exists(os.path.join(wall, "checkpoint.h5"))
       and not os.path.exists(os.path.join(wall, "summary.json")) and s2 > s1 > 0 and "wall-clock limit" in p1.stderr)
 print(("ok   " if ok else "FAIL ") + f"wall limit -> exits {p1.returncode}, {p2.returncode}; strain {s1:.4g} then {s2:.4g}")
+failures += not ok
+# --continue-from starts from the previous run's final configuration with its adapted kn
+# rescaled to the new stress: kn = kn_final x sigma_new / sigma_previous.
+import json
+first, second = os.path.join(work, "chain1"), os.path.join(work, "chain2")
+pa = subprocess.run([jamflow, "run", scene, "--set", "shear.stress=1", "--set", "shear.strain=0.01", "--out", first, "--quiet"],
+                    capture_output=True, text=True)
+pb = subprocess.run([jamflow, "run", scene, "--set", "shear.stress=3", "--set", "shear.strain=0.01", "--continue-from", first,
+                     "--out", second, "--quiet"], capture_output=True, text=True)
+ok = pa.returncode == 0 and pb.returncode == 0
+if ok:
+    with open(os.path.join(first, "summary.json")) as f:
+        kn_first = json.load(f)["kn_final"]
+    with open(os.path.join(second, "summary.json")) as f:
+        resolved = json.load(f)["scene"]
+    kn_expected = min(max(kn_first * 3.0, 10.0), 1e8)
+    ok = (abs(resolved["contact"]["kn"] - kn_expected) <= 1e-12 * kn_expected
+          and resolved["particles"]["configuration"] == os.path.join(first, "final_configuration.dat"))
+    print(("ok   " if ok else "FAIL ") + f"--continue-from: kn {resolved['contact']['kn']:.6g} (expected {kn_expected:.6g}), "
+          f"configuration {resolved['particles']['configuration']}")
+else:
+    print(f"FAIL --continue-from runs exited {pa.returncode}, {pb.returncode}: {pa.stderr.strip()!r} {pb.stderr.strip()!r}")
 failures += not ok
 for k, (args, expected) in enumerate(cases):
     out = os.path.join(work, f"case{k}")

@@ -97,9 +97,6 @@ std::vector<std::string> point_overrides(const CampaignSpec& spec, const Point& 
 /// the engine writes DIR/final_configuration.dat, LF_DEM format, at the end of a run).
 std::string final_configuration_path(const std::string& run_dir);
 
-/// "section.key=<toml>" that makes a point start from `configuration_file`.
-std::string configuration_override(const std::string& configuration_file);
-
 /// Quotes a word for a POSIX shell (single quotes where needed).
 std::string shell_quote(const std::string& word);
 

@@ -23,6 +23,9 @@ enum class ContactStiffness {
   fixed,     ///< kn as given
   stress     ///< kn = kn_per_stress * |shear.stress| (LF_DEM's "kn = ...s"); stress control only
 };
+/// Range of an adapted kn, in F0/a (docs/flow-states.md, "Contact stiffness").
+inline constexpr double kAdaptiveKnMin = 10.0;
+inline constexpr double kAdaptiveKnMax = 1e8;
 enum class LubricationModel { tangential, normal, none };
 /// Which rotational stresslet resistance enters the stress (lfdem-method.md section 7).
 enum class RotationalStresslet { jeffrey, lfdem };
