@@ -3,7 +3,7 @@
 
   engine_bench.py steps  --jamflow J --out bench/results/engine_steps   [--ranks 1 2] [--n 500 2000] [--stress 1 50]
   engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
-  engine_bench.py local  --jamflow J --config STEADY.dat [--n 500] [--stress 1] [--strain 0.02]
+  engine_bench.py local  --jamflow J --from RUN_DIR [--stress 1] [--strain 0.02] [--set k=v ...]
 
 `steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
 configuration; reports wall time per step and per unit strain, steps per strain, CG
@@ -12,10 +12,11 @@ iterations per step and the phase split from timings.json.
 lubrication cut-off, squeeze-only lubrication), each compared with a tight reference run
 (disp_max 2.5e-4, rtol 1e-10): cost per strain and the difference of the time-averaged eta_r
 over the same strain window. Results as CSV + markdown with machine, command, ranks, date.
-`local`: the same variants over a short window (default strain 0.02) from a steady
-configuration, short enough that trajectories have not separated chaotically: the differences
-from the reference (time-averaged eta_r over the window, largest particle displacement
-difference at its end) are the numerical errors themselves, not chaotic noise.
+`local`: the same variants over a short window (default strain 0.02) from the final (steady)
+configuration of a finished run, with its final kn held fixed (so that no stiffness adaptation
+differs between variants), short enough that trajectories have not separated chaotically: the
+differences from the reference (time-averaged eta_r over the window, largest particle
+displacement difference at its end) are the numerical errors themselves, not chaotic noise.
 """
 import argparse
 import csv
@@ -92,7 +93,7 @@ def steps(args):
                               f"{s['rebuild']:.2f}"])
                 print(table[-1], flush=True)
     write(args.out, "engine_steps", header, table, commands,
-          f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, rtol 1e-8, from the generated "
+          f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, default CG rtol (1e-6), from the generated "
           f"configuration (seed 1), strain {args.strain}. Per-step times exclude output evaluations; the "
           f"first strain units after start-up are not steady state, so steps/strain is indicative.")
 
@@ -124,10 +125,10 @@ def max_displacement_difference(a, b):
 
 
 VARIANTS = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.5e-4", "solver.ksp_rtol=1e-10"]),
-            ("default (disp_max 1e-3, rtol 1e-8)", []),
+            ("disp_max 1e-3, rtol 1e-8", ["solver.ksp_rtol=1e-8"]),
             ("disp_max 2e-3", ["integrator.disp_max=2e-3"]),
             ("disp_max 4e-3", ["integrator.disp_max=4e-3"]),
-            ("rtol 1e-6", ["solver.ksp_rtol=1e-6"]),
+            ("default (disp_max 1e-3, rtol 1e-6)", []),
             ("rtol 1e-4", ["solver.ksp_rtol=1e-4"]),
             ("lubrication cut-off 0.25", ["lubrication.max_gap=0.25"]),
             ("squeeze-only lubrication", ["lubrication.model=\"normal\""]),
@@ -136,14 +137,18 @@ VARIANTS = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.
 
 
 def local(args):
+    source = os.path.abspath(getattr(args, "from"))
+    with open(os.path.join(source, "summary.json")) as f:
+        kn = json.load(f)["kn_final"]
+    config = os.path.join(source, "final_configuration.dat")
     base = [f"shear.stress={args.stress[0]}", f"shear.strain={args.strain}",
             f"output.data_interval={args.strain / 4}", "output.checkpoint_interval=0",
-            f"particles.configuration=\"{os.path.abspath(args.config)}\""]
+            f"particles.configuration=\"{config}\"", "contact.stiffness=\"fixed\"", f"contact.kn={kn!r}"] + args.set
     header = ["N", "variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff", "max_dx"]
     table, commands, ref, ref_out = [], [], None, None
     n = None
     for k, (name, sets) in enumerate(VARIANTS):
-        out = os.path.join(args.work, f"local_{os.path.basename(args.config)}_{k}")
+        out = os.path.join(args.work, f"local_{os.path.basename(source)}_{k}")
         t, rows, cmd = run(args.jamflow, 1, out, base + sets)
         commands.append(cmd)
         n = n or len(read_positions(os.path.join(out, "final_configuration.dat"))[0])
@@ -158,8 +163,8 @@ def local(args):
                       f"{eta:.6g}", f"{abs(eta - ref) / ref:.2e}", f"{dx:.2e}"])
         print(table[-1], flush=True)
     write(args.out, f"speed_vs_local_error_N{n}", header, table, commands,
-          f"N = {n}, phi = 0.56, sigma = {args.stress[0]} sigma0, F_A = 0, 1 rank; strain {args.strain} from the "
-          f"steady configuration {args.config}. eta_r is time-averaged over the window (sigma Delta t / Delta strain); "
+          f"N = {n}, phi = 0.56, sigma = {args.stress[0]} sigma0, 1 rank, overrides {args.set or 'none'}; strain "
+          f"{args.strain} from the final configuration of {source} (steady), kn fixed at its final {kn:.4g}. eta_r is time-averaged over the window (sigma Delta t / Delta strain); "
           f"max_dx is the largest difference of a particle's position from the reference run at the end of the "
           f"window, in a. Over so short a window the trajectories have not separated chaotically, so both columns "
           f"measure the numerical error of each setting.")
@@ -194,7 +199,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("what", choices=["steps", "error", "local"])
-    p.add_argument("--config", help="steady configuration file for `local`")
+    p.add_argument("--from", help="`local`: a finished run whose final configuration starts the window")
+    p.add_argument("--set", action="append", default=[], help="`local`: extra scene override k=v")
     p.add_argument("--jamflow", required=True)
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     p.add_argument("--work", default="/tmp/jamflow_bench")

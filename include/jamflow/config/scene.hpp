@@ -138,7 +138,7 @@ struct Scene {
     auto tie() const { return std::tie(wall_limit, quiet); }
   };
   struct Solver {
-    double ksp_rtol = 1e-8;
+    double ksp_rtol = 1e-6;          ///< bench/results/speed_vs_local_error_N500.md
     int ksp_max_it = 10000;
     std::string petsc_options;       ///< passed verbatim to PETSc (see petsc_options())
     auto tie() const { return std::tie(ksp_rtol, ksp_max_it, petsc_options); }
