@@ -79,10 +79,10 @@ def steps(args):
     for n in args.n:
         for stress in args.stress:
             for ranks in args.ranks:
-                out = os.path.join(args.work, f"steps_N{n}_s{stress}_np{ranks}")
+                out = os.path.join(args.work, f"steps{args.tag}_N{n}_s{stress}_np{ranks}")
                 t, rows, cmd = run(args.jamflow, ranks, out, [f"particles.count={n}", f"shear.stress={stress}",
                                                               f"shear.strain={args.strain}", "output.data_interval=0.01",
-                                                              "output.checkpoint_interval=0"])
+                                                              "output.checkpoint_interval=0"], args.petsc.split())
                 commands.append(cmd)
                 s = t["seconds"]
                 strain = float(rows[-1]["strain"])
@@ -92,7 +92,7 @@ def steps(args):
                               f"{s['assembly']:.2f}", f"{s['solve']:.2f}", f"{s['pairs']:.2f}", f"{s['stress']:.2f}",
                               f"{s['rebuild']:.2f}"])
                 print(table[-1], flush=True)
-    write(args.out, "engine_steps", header, table, commands,
+    write(args.out, "engine_steps" + args.tag, header, table, commands,
           f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, default CG rtol (1e-6), from the generated "
           f"configuration (seed 1), strain {args.strain}. Per-step times exclude output evaluations; the "
           f"first strain units after start-up are not steady state, so steps/strain is indicative.")
@@ -199,6 +199,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("what", choices=["steps", "error", "local"])
+    p.add_argument("--petsc", default="", help="`steps`: PETSc options for every run, e.g. '-pc_type pbjacobi'")
+    p.add_argument("--tag", default="", help="`steps`: suffix of the result files (engine_steps<TAG>)")
     p.add_argument("--from", help="`local`: a finished run whose final configuration starts the window")
     p.add_argument("--set", action="append", default=[], help="`local`: extra scene override k=v")
     p.add_argument("--jamflow", required=True)
