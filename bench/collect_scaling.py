@@ -3,9 +3,11 @@
 
   collect_scaling.py append --csv FILE --mode strong|weak --n N --ranks P --wall SECONDS
                             --rc EXIT_STATUS --run-dir DIR
-      Append one row: the run's DIR/timings.json phases (neighbour, halo, assembly, solve,
-      stress, in seconds), cg_iterations and steps. Keys are found at the top level or in any
-      nested object (e.g. {"phases": {"solve": ...}}); a missing key is left empty.
+      Append one row: the run's DIR/timings.json phases (neighbour, halo, pairs, assembly,
+      solve, stress, in seconds), cg_iterations and steps, found at the top level or in any
+      nested object (e.g. {"seconds": {"solve": ...}}), and from its per-rank loads the largest
+      halo (ghosts on one rank) and the load imbalance (max/mean of owned particles and of
+      busy seconds); a missing key is left empty.
   collect_scaling.py finish --csv FILE
       Add speedup and efficiency against the smallest rank count of each group (strong: same
       N, speedup = t_1/t_P, efficiency = speedup * P_1 / P; weak: same N per rank,
@@ -18,9 +20,10 @@ import os
 import sys
 import tempfile
 
-PHASES = ["neighbour", "halo", "assembly", "solve", "stress"]
+PHASES = ["neighbour", "halo", "pairs", "assembly", "solve", "stress"]
+LOADS = ["ghosts_max", "imbalance_owned", "imbalance_busy"]
 COUNTERS = ["cg_iterations", "steps"]
-FIELDS = (["mode", "N", "ranks", "N_per_rank", "rc", "wall_s"] + [f"{p}_s" for p in PHASES] + COUNTERS
+FIELDS = (["mode", "N", "ranks", "N_per_rank", "rc", "wall_s"] + [f"{p}_s" for p in PHASES] + COUNTERS + LOADS
           + ["wall_per_step_s", "speedup", "efficiency", "run_dir"])
 
 
@@ -42,7 +45,13 @@ def read_timings(run_dir):
         return {}
     with open(path) as f:
         tree = json.load(f)
-    return {key: find_key(tree, key) for key in PHASES + COUNTERS}
+    found = {key: find_key(tree.get("seconds", tree), key) for key in PHASES}
+    found.update({key: find_key(tree, key) for key in COUNTERS})
+    per_rank = tree.get("per_rank") or []
+    found["ghosts_max"] = max((r.get("ghosts", 0) for r in per_rank), default=None)
+    imbalance = tree.get("imbalance") or {}
+    found["imbalance_owned"], found["imbalance_busy"] = imbalance.get("owned"), imbalance.get("busy")
+    return found
 
 
 def parse_options(args, names):
@@ -73,7 +82,7 @@ def append(args):
            "wall_s": f"{wall:.3f}", "run_dir": o["run-dir"]}
     for p in PHASES:
         row[f"{p}_s"] = "" if t.get(p) is None else t[p]
-    for c in COUNTERS:
+    for c in COUNTERS + LOADS:
         row[c] = "" if t.get(c) is None else t[c]
     steps = t.get("steps")
     row["wall_per_step_s"] = f"{wall / steps:.6g}" if steps else ""
@@ -118,7 +127,9 @@ def self_test():
     # 0.625) and two weak runs (50 per rank, 4 s and 5 s: efficiency 0.8, speedup 1.6).
     with tempfile.TemporaryDirectory() as tmp:
         table = os.path.join(tmp, "s.csv")
-        runs = [("strong", 100, 1, 10.0, {"phases": {"solve": 6.5, "halo": 0.5}, "steps": 20, "cg_iterations": 900}),
+        runs = [("strong", 100, 1, 10.0, {"seconds": {"solve": 6.5, "halo": 0.5}, "steps": 20, "cg_iterations": 900,
+                                          "per_rank": [{"owned": 100, "ghosts": 0, "seconds": {"halo": 9}}],
+                                          "imbalance": {"owned": 1.0, "busy": 1.0}}),
                 ("strong", 100, 2, 8.0, {"solve": 5.0, "steps": 20}),
                 ("weak", 50, 1, 4.0, {"steps": 10}),
                 ("weak", 100, 2, 5.0, {})]
@@ -137,6 +148,7 @@ def self_test():
     assert rows[0]["solve_s"] == "6.5" and rows[0]["halo_s"] == "0.5" and rows[0]["cg_iterations"] == "900"
     assert rows[0]["wall_per_step_s"] == "0.5" and rows[3]["steps"] == "" and rows[3]["wall_per_step_s"] == ""
     assert rows[1]["solve_s"] == "5.0" and rows[1]["N_per_rank"] == "50"
+    assert rows[0]["ghosts_max"] == "0" and rows[0]["imbalance_owned"] == "1.0" and rows[1]["ghosts_max"] == ""
     print("collect_scaling self-test passed")
 
 

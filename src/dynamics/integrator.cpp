@@ -113,7 +113,9 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     st.le.wrap(s.position[i]);
   }
   st.le.set_strain(strain0 + m0.rate * dt);
+  tp = MPI_Wtime();
   domain_.forward(s.position);
+  rep.seconds_halo += MPI_Wtime() - tp;
   tp = MPI_Wtime();
   auto p1 = pair_states(st);
   pairs::update_contacts(p1, s, n0, vs0, dt, c0, st.contacts, model_);
@@ -143,7 +145,9 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     }
     d_strain = 0.5 * (m0.rate + m1.rate) * dt;
     st.le.set_strain(strain0 + d_strain);
+    tp = MPI_Wtime();
     domain_.forward(s.position);
+    rep.seconds_halo += MPI_Wtime() - tp;
     tp = MPI_Wtime();
     p2 = pair_states(st);
     final_pairs = &p2;
@@ -164,9 +168,11 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   rep.max_overlap = check_overlaps(*final_pairs);
   if (domain_.needs_rebuild()) {
     const double tr = MPI_Wtime();
-    rebuild(st);
+    const RebuildReport rr = rebuild(st);
     rep.rebuilt = true;
     rep.seconds_rebuild = MPI_Wtime() - tr;
+    rep.seconds_halo += rr.seconds_halo;
+    rep.seconds_neighbour += rr.seconds_neighbour;
   } else if (settings_.method == config::IntegratorMethod::heun) {
     cached_pairs_ = std::move(p2);
     cached_valid_ = true;

@@ -42,8 +42,11 @@ struct Paths {
 /// Accumulated wall time per phase (reported in timings.json).
 struct Timings {
   double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
+  double halo = 0, neighbour = 0;
   long long steps = 0, cg_iterations = 0, rebuilds = 0;
   void add(const dynamics::StepReport& r) {
+    halo += r.seconds_halo;
+    neighbour += r.seconds_neighbour;
     assembly += r.seconds_assembly;
     solve += r.seconds_solve;
     stress += r.seconds_stress;
@@ -95,6 +98,7 @@ class Run {
   Interval interval_;
   double wall_start_ = 0.0, last_checkpoint_wall_ = 0.0, last_progress_wall_ = 0.0;
   double strain_start_ = 0.0;
+  std::vector<double> rank_loads_;  ///< rank 0: per rank owned, ghosts, phase seconds
 
   bool root() const { return rank_ == 0; }
   void build_engine(const Configuration& config, const std::vector<int>& owners);
@@ -107,6 +111,8 @@ class Run {
   void snapshot();
   void finish(FlowState state);
   void write_outputs(FlowState state, const Configuration& final_config);
+  void gather_rank_loads();                ///< collective: rank_loads_ on rank 0
+  nlohmann::json rank_loads_json() const;  ///< rank 0: per-rank loads and imbalance
   void progress(bool force);
   double elapsed() const { return MPI_Wtime() - wall_start_; }
   /// Strain of this run: the box's cumulative strain (which fixes the Lees-Edwards shift of
@@ -419,10 +425,44 @@ void Run::finish(FlowState state) {
   timings_.total = elapsed();
   if (scene_.output.snapshot_interval > 0) snapshot();
   const Configuration final_config = gather_configuration(comm_, state_.particles, state_.le);
+  gather_rank_loads();
   if (root()) write_outputs(state, final_config);
   // Every rank returns only once the run's files exist (a caller may read them next, e.g. a
   // stress sweep continuing from final_configuration.dat in the same process).
   MPI_Barrier(comm_);
+}
+
+void Run::gather_rank_loads() {
+  // Per rank: particles owned and ghosts at the end, and this rank's seconds per phase.
+  const std::vector<double> mine = {static_cast<double>(state_.particles.n_owned),
+                                    static_cast<double>(state_.particles.n_ghost()),
+                                    timings_.assembly, timings_.solve, timings_.pairs, timings_.stress,
+                                    timings_.halo, timings_.neighbour};
+  rank_loads_.assign(root() ? mine.size() * size_ : 0, 0.0);
+  MPI_Gather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, rank_loads_.data(),
+             static_cast<int>(mine.size()), MPI_DOUBLE, 0, comm_);
+}
+
+nlohmann::json Run::rank_loads_json() const {
+  // Load imbalance = max / mean over ranks, of the owned particles and of the busy time
+  // (the phases that scale with the particles a rank owns).
+  constexpr std::size_t kFields = 8;
+  nlohmann::json per_rank = nlohmann::json::array();
+  double owned_max = 0, owned_sum = 0, busy_max = 0, busy_sum = 0;
+  for (int r = 0; r < size_; ++r) {
+    const double* v = rank_loads_.data() + r * kFields;
+    const double busy = v[2] + v[3] + v[4] + v[5] + v[6];
+    per_rank.push_back({{"owned", v[0]}, {"ghosts", v[1]},
+                        {"seconds", {{"assembly", v[2]}, {"solve", v[3]}, {"pairs", v[4]}, {"stress", v[5]},
+                                     {"halo", v[6]}, {"neighbour", v[7]}}}});
+    owned_max = std::max(owned_max, v[0]);
+    owned_sum += v[0];
+    busy_max = std::max(busy_max, busy);
+    busy_sum += busy;
+  }
+  return {{"per_rank", per_rank},
+          {"imbalance", {{"owned", owned_sum > 0 ? owned_max * size_ / owned_sum : 1.0},
+                         {"busy", busy_sum > 0 ? busy_max * size_ / busy_sum : 1.0}}}};
 }
 
 void Run::write_outputs(FlowState state, const Configuration& final_config) {
@@ -464,8 +504,10 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
                                    {"solve", timings_.solve}, {"stress", timings_.stress},
                                    {"pairs", timings_.pairs}, {"rebuild", timings_.rebuild},
+                                   {"halo", timings_.halo}, {"neighbour", timings_.neighbour},
                                    {"output", timings_.output}}},
                       {"ranks", size_}};
+  t.update(rank_loads_json());
   io::write_file_atomically(paths_.timings(), t.dump(2) + "\n");
   if (!opt_.quiet && !scene_.run.quiet)
     fmt::print("{}: stress {:g} sigma0, rate {:.4g} +- {:.2g}, eta_r {:.4g} +- {:.2g}, {} steps, {:.1f} s on {} rank(s)"

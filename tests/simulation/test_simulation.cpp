@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "jamflow/config/scene.hpp"
@@ -161,6 +162,26 @@ TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
       EXPECT_LT(std::abs(rn[k].N2 - r1[k].N2), 1e-6 * std::abs(r1[k].stress)) << "row " << k;
     }
   }
+}
+
+TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
+  // timings.json's per-rank owned counts partition the N particles; every rank of a
+  // multi-rank run holds ghosts (the halo of a periodic box), and the imbalance is max/mean.
+  const std::string dir = scratch("timings");
+  ASSERT_EQ(run(MPI_COMM_WORLD, reference_scene({"shear.strain=0.002"}), dir), simulation::kFinished);
+  if (world_rank() != 0) return;
+  const auto t = nlohmann::json::parse(slurp(dir + "/timings.json"));
+  ASSERT_EQ(t.at("per_rank").size(), static_cast<std::size_t>(world_size()));
+  double owned = 0, owned_max = 0;
+  for (const auto& r : t.at("per_rank")) {
+    owned += r.at("owned").get<double>();
+    owned_max = std::max(owned_max, r.at("owned").get<double>());
+    if (world_size() > 1) EXPECT_GT(r.at("ghosts").get<double>(), 0.0);
+    EXPECT_GE(r.at("seconds").at("solve").get<double>(), 0.0);
+  }
+  EXPECT_EQ(owned, 200.0);  // scenes/lfdem_check.toml
+  EXPECT_DOUBLE_EQ(t.at("imbalance").at("owned").get<double>(), owned_max * world_size() / owned);
+  EXPECT_GE(t.at("seconds").at("halo").get<double>(), 0.0);
 }
 
 TEST(Continuation, ARunStartsFromTheShiftedConfigurationAnotherEndedWith) {

@@ -48,6 +48,8 @@ struct StepReport {
   double max_overlap = 0.0;  ///< a, largest overlap after the step (global)
   double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0, seconds_pairs = 0.0,
          seconds_rebuild = 0.0;
+  double seconds_halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
+  double seconds_neighbour = 0.0;  ///< neighbour search of the rebuilds (part of seconds_rebuild)
 };
 
 class Integrator {
