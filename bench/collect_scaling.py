@@ -11,7 +11,9 @@
   collect_scaling.py finish --csv FILE
       Add speedup and efficiency against the smallest rank count of each group (strong: same
       N, speedup = t_1/t_P, efficiency = speedup * P_1 / P; weak: same N per rank,
-      efficiency = t_1/t_P, speedup = efficiency * P / P_1).
+      efficiency = t_1/t_P, speedup = efficiency * P / P_1). t is the time per step of the
+      run loop (timings.json total - output - startup), else wall time per step, else
+      the wall time: the first of these that every run of the group has.
   collect_scaling.py --self-test
 """
 import csv
@@ -24,7 +26,8 @@ PHASES = ["neighbour", "halo", "pairs", "assembly", "solve", "stress"]
 LOADS = ["ghosts_max", "imbalance_owned", "imbalance_busy"]
 COUNTERS = ["cg_iterations", "steps"]
 FIELDS = (["mode", "N", "ranks", "N_per_rank", "rc", "wall_s"] + [f"{p}_s" for p in PHASES] + COUNTERS + LOADS
-          + ["wall_per_step_s", "speedup", "efficiency", "run_dir"])
+          + ["wall_per_step_s", "loop_per_step_s", "speedup", "efficiency", "run_dir"])
+TIME_METRICS = ["loop_per_step_s", "wall_per_step_s", "wall_s"]
 
 
 def find_key(tree, key):
@@ -45,7 +48,7 @@ def read_timings(run_dir):
         return {}
     with open(path) as f:
         tree = json.load(f)
-    found = {key: find_key(tree.get("seconds", tree), key) for key in PHASES}
+    found = {key: find_key(tree.get("seconds", tree), key) for key in PHASES + ["total", "output", "startup"]}
     found.update({key: find_key(tree, key) for key in COUNTERS})
     per_rank = tree.get("per_rank") or []
     found["ghosts_max"] = max((r.get("ghosts", 0) for r in per_rank), default=None)
@@ -86,6 +89,8 @@ def append(args):
         row[c] = "" if t.get(c) is None else t[c]
     steps = t.get("steps")
     row["wall_per_step_s"] = f"{wall / steps:.6g}" if steps else ""
+    loop = t["total"] - (t["output"] or 0.0) - (t["startup"] or 0.0) if t.get("total") is not None else None
+    row["loop_per_step_s"] = f"{loop / steps:.6g}" if steps and loop is not None else ""
     new = not os.path.isfile(o["csv"]) or os.path.getsize(o["csv"]) == 0
     with open(o["csv"], "a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=FIELDS)
@@ -105,10 +110,11 @@ def finish(args):
         key = r["N"] if r["mode"] == "strong" else r["N_per_rank"]
         groups.setdefault((r["mode"], key), []).append(r)
     for (mode, _), members in groups.items():
+        metric = next(m for m in TIME_METRICS if all(r.get(m) for r in members))
         base = min(members, key=lambda r: int(r["ranks"]))
-        t1, p1 = float(base["wall_s"]), int(base["ranks"])
+        t1, p1 = float(base[metric]), int(base["ranks"])
         for r in members:
-            tp, p = float(r["wall_s"]), int(r["ranks"])
+            tp, p = float(r[metric]), int(r["ranks"])
             if mode == "strong":
                 speedup = t1 / tp
                 efficiency = speedup * p1 / p

@@ -158,7 +158,7 @@ def local(args):
             ref, ref_out = eta, out
         dx = max_displacement_difference(os.path.join(out, "final_configuration.dat"),
                                          os.path.join(ref_out, "final_configuration.dat"))
-        loop = t["seconds"]["total"] - t["seconds"]["output"]
+        loop = t["seconds"]["total"] - t["seconds"]["output"] - t["seconds"].get("startup", 0.0)
         table.append([n, name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                       f"{eta:.6g}", f"{abs(eta - ref) / ref:.2e}", f"{dx:.2e}"])
         print(table[-1], flush=True)
@@ -183,7 +183,7 @@ def error(args):
         strain = float(rows[-1]["strain"])
         eta = mean_eta(rows, 0.5 * strain)
         ref = eta if ref is None else ref
-        loop = t["seconds"]["total"] - t["seconds"]["output"]
+        loop = t["seconds"]["total"] - t["seconds"]["output"] - t["seconds"].get("startup", 0.0)
         table.append([name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                       f"{eta:.5g}", f"{abs(eta - ref) / ref:.2e}"])
         print(table[-1], flush=True)

@@ -10,5 +10,5 @@ shift
 pids=$(pgrep -f "$pattern" || true)
 [ -n "$pids" ] && kill -STOP $pids
 trap '[ -n "$pids" ] && kill -CONT $pids 2>/dev/null' EXIT
-sleep 1
+sleep 3  # let the paused work leave the cores
 "$@"

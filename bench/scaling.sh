@@ -19,7 +19,8 @@ usage: bench/scaling.sh strong|weak [options] [-- extra k=v overrides]
   -n LIST    strong: particle counts, space or comma separated (default: "2000 8000")
   -p COUNT   weak: particles per rank (default: 1000)
   -r LIST    rank counts (default: "1 2"; e.g. -r "1 2 4 8 16 32" on a cluster)
-  -o CSV     output table (default: $repo/bench/results/MODE_scaling.csv; replaced)
+  -o CSV     output table (default: $repo/bench/results/MODE_scaling.csv; replaced unless -a)
+  -a         append to the table instead of replacing it (e.g. another N with other -x)
   -w DIR     folder for the run outputs (default: \${TMPDIR:-/tmp}/jamflow_MODE_scaling)
   -m CMD     MPI launcher (default: mpiexec; the rank flag -n is appended)
   -x K=V     extra --set override, repeatable (e.g. -x shear.strain=0.01 to keep runs short)
@@ -44,7 +45,8 @@ csv="$repo/bench/results/${mode}_scaling.csv"
 workdir="${TMPDIR:-/tmp}/jamflow_${mode}_scaling"
 launcher="mpiexec"
 sets=()
-while getopts "j:s:n:p:r:o:w:m:x:h" opt; do
+append=0
+while getopts "j:s:n:p:r:o:w:m:x:ah" opt; do
   case "$opt" in
     j) jamflow="$OPTARG" ;;
     s) scene="$OPTARG" ;;
@@ -55,6 +57,7 @@ while getopts "j:s:n:p:r:o:w:m:x:h" opt; do
     w) workdir="$OPTARG" ;;
     m) launcher="$OPTARG" ;;
     x) sets+=(--set "$OPTARG") ;;
+    a) append=1 ;;
     h) usage; exit 0 ;;
     *) usage >&2; exit 2 ;;
   esac
@@ -73,7 +76,7 @@ export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 # Open MPI refuses to start as root unless told (containers); harmless elsewhere.
 if [[ $EUID -eq 0 ]]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
 mkdir -p "$workdir" "$(dirname "$csv")"
-rm -f "$csv"
+[[ $append -eq 1 ]] || rm -f "$csv"
 
 run_point() {  # N ranks
   local n=$1 p=$2 out="$workdir/N$1_np$2" start wall rc=0

@@ -42,7 +42,7 @@ struct Paths {
 /// Accumulated wall time per phase (reported in timings.json).
 struct Timings {
   double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
-  double halo = 0, neighbour = 0;
+  double halo = 0, neighbour = 0, startup = 0;
   long long steps = 0, cg_iterations = 0, rebuilds = 0;
   void add(const dynamics::StepReport& r) {
     halo += r.seconds_halo;
@@ -317,6 +317,8 @@ int Run::loop() {
   // interval) or passed by O(dt^2) when the rate grows within the step; the row records the
   // strain actually reached.
   const double tol = 1e-6 * scene_.output.data_interval;
+  // Start-up (configuration, first rebuild, PETSc set-up), without the first row's output.
+  timings_.startup = elapsed() - timings_.output;
   std::optional<FlowState> verdict;
   try {
     while (true) {
@@ -505,6 +507,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                                    {"solve", timings_.solve}, {"stress", timings_.stress},
                                    {"pairs", timings_.pairs}, {"rebuild", timings_.rebuild},
                                    {"halo", timings_.halo}, {"neighbour", timings_.neighbour},
+                                   {"startup", timings_.startup},
                                    {"output", timings_.output}}},
                       {"ranks", size_}};
   t.update(rank_loads_json());
