@@ -14,6 +14,10 @@
       efficiency = t_1/t_P, speedup = efficiency * P / P_1). t is the time per step of the
       run loop (timings.json total - output - startup), else wall time per step, else
       the wall time: the first of these that every run of the group has.
+  collect_scaling.py best --csv OUT IN.csv [IN.csv ...]
+      Repetitions of the same study (a noisy shared machine): for each (mode, N, ranks) keep the
+      row with the smallest loop time per step, record in `repeats` how many there were and in
+      `spread` max/min of their times, then recompute speedup and efficiency (as `finish`).
   collect_scaling.py --self-test
 """
 import csv
@@ -26,7 +30,7 @@ PHASES = ["neighbour", "halo", "pairs", "assembly", "solve", "stress"]
 LOADS = ["ghosts_max", "imbalance_owned", "imbalance_busy"]
 COUNTERS = ["cg_iterations", "steps"]
 FIELDS = (["mode", "N", "ranks", "N_per_rank", "rc", "wall_s"] + [f"{p}_s" for p in PHASES] + COUNTERS + LOADS
-          + ["wall_per_step_s", "loop_per_step_s", "speedup", "efficiency", "run_dir"])
+          + ["wall_per_step_s", "loop_per_step_s", "repeats", "spread", "speedup", "efficiency", "run_dir"])
 TIME_METRICS = ["loop_per_step_s", "wall_per_step_s", "wall_s"]
 
 
@@ -128,6 +132,30 @@ def finish(args):
         w.writerows(rows)
 
 
+def best(args):
+    if len(args) < 3 or args[0] != "--csv":
+        raise SystemExit("collect_scaling: best --csv OUT IN.csv [IN.csv ...]")
+    out, inputs = args[1], args[2:]
+    chosen, times = {}, {}
+    for path in inputs:
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                if r["rc"] != "0":
+                    continue
+                key = (r["mode"], r["N"], r["ranks"])
+                t = float(r.get("loop_per_step_s") or r.get("wall_per_step_s") or r["wall_s"])
+                times.setdefault(key, []).append(t)
+                if key not in chosen or t < min(times[key][:-1]):
+                    chosen[key] = r
+    with open(out, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS, extrasaction="ignore")
+        w.writeheader()
+        for key, r in chosen.items():
+            r["repeats"], r["spread"] = len(times[key]), f"{max(times[key]) / min(times[key]):.3f}"
+            w.writerow(r)
+    finish(["--csv", out])
+
+
 def self_test():
     # Two fake strong runs (N = 100 on 1 and 2 ranks, 10 s and 8 s: speedup 1.25, efficiency
     # 0.625) and two weak runs (50 per rank, 4 s and 5 s: efficiency 0.8, speedup 1.6).
@@ -155,6 +183,24 @@ def self_test():
     assert rows[0]["wall_per_step_s"] == "0.5" and rows[3]["steps"] == "" and rows[3]["wall_per_step_s"] == ""
     assert rows[1]["solve_s"] == "5.0" and rows[1]["N_per_rank"] == "50"
     assert rows[0]["ghosts_max"] == "0" and rows[0]["imbalance_owned"] == "1.0" and rows[1]["ghosts_max"] == ""
+    # best: two repetitions of one study; the faster row of each (mode, N, ranks) is kept.
+    with tempfile.TemporaryDirectory() as tmp:
+        reps = []
+        for k, times in enumerate([(10.0, 6.0), (8.0, 7.0)]):
+            path = os.path.join(tmp, f"rep{k}.csv")
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=FIELDS)
+                w.writeheader()
+                for p, t in zip((1, 2), times):
+                    w.writerow({"mode": "strong", "N": 100, "ranks": p, "N_per_rank": 100 / p, "rc": 0, "wall_s": t,
+                                "loop_per_step_s": t / 10, "steps": 10})
+            reps.append(path)
+        merged = os.path.join(tmp, "best.csv")
+        best(["--csv", merged] + reps)
+        with open(merged, newline="") as f:
+            rows = {r["ranks"]: r for r in csv.DictReader(f)}
+    assert rows["1"]["wall_s"] == "8.0" and rows["2"]["wall_s"] == "6.0" and rows["1"]["repeats"] == "2", rows
+    assert abs(float(rows["2"]["speedup"]) - 0.8 / 0.6) < 1e-3 and rows["1"]["spread"] == "1.250", rows
     print("collect_scaling self-test passed")
 
 
@@ -165,6 +211,8 @@ def main(argv):
         append(argv[2:])
     elif len(argv) >= 2 and argv[1] == "finish":
         finish(argv[2:])
+    elif len(argv) >= 2 and argv[1] == "best":
+        best(argv[2:])
     else:
         raise SystemExit(__doc__)
 
