@@ -48,6 +48,15 @@ double FlowStateDetector::strain_at(double t) const {
   return last_strain_;
 }
 
+double FlowStateDetector::recent_rate() const {
+  // |strain gained| / time over the last twentieth of the window, not the instantaneous
+  // rate: an arrested attractive network jiggles (the rate changes sign from step to step
+  // at a magnitude set by F_A/drag) while its strain stays put.
+  const double span = std::min(window_ / 20.0, last_time_ - samples_.front().first);
+  if (span <= 0.0) return std::abs(last_rate_);
+  return std::abs(last_strain_ - strain_at(last_time_ - span)) / span;
+}
+
 bool FlowStateDetector::strain_saturating() const {
   if (c_.saturation_ratio <= 0.0) return false;
   // Not in the first 1.5 windows: a decelerating start-up (power-law creep included)
@@ -60,8 +69,8 @@ bool FlowStateDetector::strain_saturating() const {
   if (first <= 0.0) return false;  // no motion at all is the plain window test's case
   const double q = second / first;
   if (q > c_.saturation_ratio) return false;
-  // Not at the start of a new burst: the current rate is at most the second half's mean.
-  if (std::abs(last_rate_) > second / (0.5 * window_)) return false;
+  // Not at the start of a new burst: the recent rate is at most the second half's mean.
+  if (recent_rate() > second / (0.5 * window_)) return false;
   // If each half-window keeps gaining q times the previous one, the strain still to come
   // is second q/(1 - q): the run is arrested when that is below rest_strain.
   return second * q / (1.0 - q) < c_.rest_strain;
@@ -76,7 +85,7 @@ std::optional<FlowState> FlowStateDetector::arrested(double frictional_fraction)
   // The rate must have collapsed: below a fraction of the initial rate, or so small that
   // it could not add rest_strain in a window anyway (so that a saturated run always ends).
   const double rate_limit = std::max(c_.rest_rate_fraction * initial_rate_, c_.rest_strain / window_);
-  const bool rate_collapsed = std::abs(last_rate_) < rate_limit;
+  const bool rate_collapsed = recent_rate() < rate_limit;
   if (!(strain_saturated && rate_collapsed) && !strain_saturating()) return std::nullopt;
   if (std::abs(stress_) >= c_.jam_stress && frictional_fraction >= c_.frictional_network_fraction)
     return FlowState::shear_jammed;

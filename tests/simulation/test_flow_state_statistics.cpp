@@ -79,6 +79,24 @@ TEST(FlowState, PowerLawCreepIsNeverCalledSaturating) {
   EXPECT_FALSE(ever);
 }
 
+// An arrested attractive network jiggles: the instantaneous rate flips sign at 2e-4 (twice
+// the rate limit rest_strain/window = 1e-4) while the strain only oscillates by 1e-4 around a
+// fixed value. It is arrested: the verdict uses the strain, not the instantaneous rate.
+TEST(FlowState, JigglingNetworkWithoutNetStrainIsArrested) {
+  FlowStateCriteria c = defaults();
+  c.rest_time = 10.0;
+  const double sigma = 0.1;
+  FlowStateDetector d(c, sigma);
+  d.record(0.0, 0.0, 5e-3);
+  for (double t = 0.1; t <= 220.0; t += 0.1) {
+    const double wiggle = 1e-4 * std::sin(2.0 * t);
+    d.record(t, 0.046 + wiggle, 2e-4 * std::cos(2.0 * t) > 0 ? 2e-4 : -2e-4);
+  }
+  auto v = d.arrested(0.0);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_EQ(*v, FlowState::unyielded);
+}
+
 TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
   const double sigma = 50.0;
   FlowStateDetector d(defaults(), sigma);

@@ -1,8 +1,9 @@
 #pragma once
 // Flow-state detection that always terminates (docs/flow-states.md): a run is `flowing`
 // when it completes its strain; it is arrested when, over a window of `rest_time` stress
-// times (eta0/sigma), the strain gained is below `rest_strain` and the rate is below
-// max(`rest_rate_fraction` x the rate at the start, rest_strain/window): an apparent
+// times (eta0/sigma), the strain gained is below `rest_strain` and the recent rate (mean over
+// the last window/20) is below max(`rest_rate_fraction` x the rate at the start,
+// rest_strain/window): an apparent
 // viscosity above rest_time/rest_strain (5000 by default) at any stress. An arrested run is `shear_jammed` when
 // the imposed stress is at least `jam_stress` and most contacts are frictional (a
 // frictional network carries the load), else `unyielded`. A run whose strain is visibly
@@ -49,6 +50,7 @@ class FlowStateDetector {
   double last_rate_ = 0.0, last_time_ = 0.0, last_strain_ = 0.0;
   double first_time_ = 0.0;  ///< time of the first record (start of this run's history)
   double strain_at(double time) const;   ///< interpolated in the kept history
+  double recent_rate() const;            ///< mean |rate| over the last window/20
   bool strain_saturating() const;        ///< geometric decay over the last window
   double window_ = 50.0;  ///< rest_time in time units: rest_time eta0/|sigma|
   std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= rest_time/20
