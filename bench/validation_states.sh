@@ -2,12 +2,14 @@
 # Flow-state and hard-case validations of the stress-controlled engine (issue 4), one run
 # each from a fresh configuration (scenes/validation.toml, N = 500 unless stated):
 # every run must end by itself with the expected state, without NaN or overlap blow-up.
-#   bench/validation_states.sh JAMFLOW [WORKDIR]  ->  bench/results/validation_states.md
+#   bench/validation_states.sh JAMFLOW [WORKDIR [OUT.md]]  ->  bench/results/validation_states.md
+# Exits 1 if a run ends in another state than expected (the ctest `validation_states`, label long).
 set -euo pipefail
-jamflow=${1:?usage: validation_states.sh JAMFLOW [WORKDIR]}
+jamflow=${1:?usage: validation_states.sh JAMFLOW [WORKDIR [OUT.md]]}
 work=${2:-/tmp/jamflow_validation_states}
 here=$(cd "$(dirname "$0")/.." && pwd)
-out=$here/bench/results/validation_states.md
+out=${3:-$here/bench/results/validation_states.md}
+failures=0
 mkdir -p "$work"
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1
 rows=()
@@ -25,7 +27,7 @@ run() {  # name expected strain sets...
     state="exit$code"; eta=-; rate=-; steps=-
   fi
   local verdict=FAIL
-  [ "$state" = "$expected" ] && verdict=ok
+  if [ "$state" = "$expected" ]; then verdict=ok; else failures=$((failures + 1)); fi
   rows+=("| $name | $* | $expected | $state | $verdict | $eta | $rate | $(tail -1 "$dir/rheology.csv" | cut -d, -f1) | $steps | $((t1 - t0)) |")
   echo "${rows[-1]}"
 }
@@ -33,10 +35,9 @@ run phi056_FA0.3_s0.02 unyielded 1.0 particles.volume_fraction=0.56 attraction.c
 run phi060_FA0_s50 shear_jammed 1.0 particles.volume_fraction=0.60 attraction.contact_force=0 shear.stress=50
 # Strong attraction keeps non-affine velocities of order F_A/drag while the rate vanishes, so
 # the default window (50 stress times) costs ~1/sigma steps: these runs use a 10-stress-time
-# window, i.e. arrested = apparent viscosity above 1000 (state.rest_time = 10). They are slow
-# (phi 0.60, F_A 0.91, sigma 0.1 was still creeping at eta ~ 800, decelerating, after 100
-# time units and 18000 steps): run them with SLOW=1.
-[ -n "${SLOW:-}" ] && run phi060_FA0.91_s0.1 unyielded 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=0.1 state.rest_time=10
+# window (state.rest_time = 10) and rely on the saturating-strain test (docs/flow-states.md).
+# The phi 0.56, sigma 0.01 case is slow (window 1000 time units): run it with SLOW=1.
+run phi060_FA0.91_s0.1 unyielded 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=0.1 state.rest_time=10
 run phi060_FA0.91_s50 shear_jammed 1.0 particles.volume_fraction=0.60 attraction.contact_force=0.91 shear.stress=50
 run hard_phi062_s100 shear_jammed 1.0 particles.volume_fraction=0.62 shear.stress=100
 [ -n "${SLOW:-}" ] && run hard_phi056_FA0.91_s0.01 unyielded 1.0 particles.volume_fraction=0.56 attraction.contact_force=0.91 shear.stress=0.01 state.rest_time=10
@@ -55,3 +56,4 @@ run hard_N2000_s5 flowing 0.1 particles.count=2000 particles.volume_fraction=0.5
   printf '%s\n' "${rows[@]}"
 } > "$out"
 echo "written $out"
+[ "$failures" -eq 0 ] || { echo "validation_states: $failures run(s) ended in an unexpected state" >&2; exit 1; }
