@@ -400,7 +400,8 @@ std::vector<Field> make_fields() {
       .real("rest_time", &S::State::rest_time, "> 0")
       .real("jam_stress", &S::State::jam_stress, ">= 0")
       .real("max_time", &S::State::max_time, "> 0")
-      .real("saturation_ratio", &S::State::saturation_ratio, "[0, 1)");
+      .real("saturation_ratio", &S::State::saturation_ratio, "[0, 1)")
+      .real("min_rest_time", &S::State::min_rest_time, ">= 0");
   section(f, "run", &S::run)
       .real("wall_limit", &S::Run::wall_limit, ">= 0")
       .boolean("quiet", &S::Run::quiet);

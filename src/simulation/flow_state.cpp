@@ -1,5 +1,6 @@
 #include "jamflow/simulation/flow_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace jamflow::simulation {
@@ -18,6 +19,10 @@ FlowStateDetector::FlowStateDetector(FlowStateCriteria c, double stress) : c_(c)
   // sigma0 = F0/(6 pi a^2) make eta0/sigma = 1/sigma): a strain below rest_strain in that window
   // is an apparent viscosity above rest_time/rest_strain, whatever the stress.
   window_ = stress != 0.0 ? c_.rest_time / std::abs(stress) : c_.rest_time;
+  // At high stress that window is short (2.5 time units at 20 sigma0): a flowing suspension
+  // can stall that long after a stress jump while its contact network forms, so the window
+  // never falls below min_rest_time time units.
+  window_ = std::max(window_, c_.min_rest_time);
 }
 
 void FlowStateDetector::record(double time, double strain, double rate) {

@@ -140,6 +140,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   c.rest_time = scene_.state.rest_time;
   c.jam_stress = scene_.state.jam_stress;
   c.saturation_ratio = scene_.state.saturation_ratio;
+  c.min_rest_time = scene_.state.min_rest_time;
   detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
 }
 

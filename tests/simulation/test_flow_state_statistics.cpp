@@ -100,10 +100,39 @@ TEST(FlowState, JigglingNetworkWithoutNetStrainIsArrested) {
 TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
   const double sigma = 50.0;
   FlowStateDetector d(defaults(), sigma);
-  for (double t = 0; t < 10; t += 0.01) d.record(t, 0.5 * (1 - std::exp(-t)), 0.5 * std::exp(-t) * (t < 5 ? 1 : 1e-3));
+  for (double t = 0; t < 25; t += 0.01) d.record(t, 0.5 * (1 - std::exp(-t)), 0.5 * std::exp(-t) * (t < 5 ? 1 : 1e-3));
   ASSERT_TRUE(d.arrested(0.9).has_value());
   EXPECT_EQ(*d.arrested(0.9), FlowState::shear_jammed);
   EXPECT_EQ(*d.arrested(0.1), FlowState::unyielded);  // no frictional network
+}
+
+// After a jump to high stress a flowing suspension can stall for a few time units while its
+// contact network forms, then flow again: a stall shorter than min_rest_time is no arrest,
+// although it is longer than rest_time stress times (2.5 time units at 20 sigma0).
+TEST(FlowState, ShortStallAtHighStressIsNotAnArrest) {
+  const double sigma = 20.0, steady_rate = sigma / 550.0;
+  FlowStateDetector d(defaults(), sigma);
+  double strain = 0.0;
+  bool ever = false;
+  for (double t = 0.0; t < 40.0; t += 0.01) {
+    const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;  // a 4-unit stall
+    strain += rate * 0.01;
+    d.record(t, strain, rate);
+    if (d.arrested(0.9)) ever = true;
+  }
+  EXPECT_FALSE(ever);
+  FlowStateCriteria bare = defaults();
+  bare.min_rest_time = 0.0;  // the bare 2.5-unit window calls the stall a jam
+  FlowStateDetector e(bare, sigma);
+  strain = 0.0;
+  bool jammed = false;
+  for (double t = 0.0; t < 40.0; t += 0.01) {
+    const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;
+    strain += rate * 0.01;
+    e.record(t, strain, rate);
+    if (auto v = e.arrested(0.9); v && *v == FlowState::shear_jammed) jammed = true;
+  }
+  EXPECT_TRUE(jammed);
 }
 
 TEST(FlowState, SerialiseRestoreGivesTheSameVerdicts) {
