@@ -36,7 +36,8 @@ std::pair<double, double> final_stiffness_and_stress(const std::string& dir) {
 }  // namespace
 
 std::vector<std::string> continuation_overrides(const std::string& previous_dir, const config::Scene& scene) {
-  const fs::path conf = fs::path(previous_dir) / "final_configuration.dat";
+  // Absolute: a relative folder means the working directory, not the scene file's.
+  const fs::path conf = fs::absolute(fs::path(previous_dir) / "final_configuration.dat");
   if (!fs::exists(conf)) refuse(previous_dir, "no final_configuration.dat (the run did not finish)");
   std::vector<std::string> sets = {"particles.configuration=\"" + conf.string() + "\""};
   if (scene.contact.stiffness != config::ContactStiffness::adaptive) return sets;

@@ -55,8 +55,8 @@ import json
 first, second = os.path.join(work, "chain1"), os.path.join(work, "chain2")
 pa = subprocess.run([jamflow, "run", scene, "--set", "shear.stress=1", "--set", "shear.strain=0.01", "--out", first, "--quiet"],
                     capture_output=True, text=True)
-pb = subprocess.run([jamflow, "run", scene, "--set", "shear.stress=3", "--set", "shear.strain=0.01", "--continue-from", first,
-                     "--out", second, "--quiet"], capture_output=True, text=True)
+pb = subprocess.run([jamflow, "run", scene, "--set", "shear.stress=3", "--set", "shear.strain=0.01", "--continue-from",
+                     os.path.basename(first), "--out", second, "--quiet"], capture_output=True, text=True, cwd=work)
 ok = pa.returncode == 0 and pb.returncode == 0
 if ok:
     with open(os.path.join(first, "summary.json")) as f:
