@@ -19,14 +19,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(JamflowDependencies)
 include(JamflowModule)
 
-# Code version recorded in every summary.json.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE JAMFLOW_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT JAMFLOW_GIT_VERSION)
-  set(JAMFLOW_GIT_VERSION "unknown")
-endif()
+# The code version recorded in every summary.json is generated at build time (src/cli).
 
 # Modules, listed from the bottom of the dependency graph to the top (docs/architecture.md).
 set(JAMFLOW_MODULES geometry config particles parallel neighbour interactions pairs hydro stress

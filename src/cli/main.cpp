@@ -18,9 +18,7 @@
 #include "jamflow/simulation/continuation.hpp"
 #include "jamflow/simulation/run.hpp"
 
-#ifndef JAMFLOW_VERSION
-#define JAMFLOW_VERSION "unknown"
-#endif
+#include "jamflow_version.hpp"  // generated at build time (cmake/JamflowVersion.cmake)
 
 namespace {
 
