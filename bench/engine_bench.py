@@ -99,12 +99,20 @@ def steps(args):
 
 
 def read_positions(path):
-    """Positions (gid order) and box of an LF_DEM-format configuration file."""
+    """Positions (gid order) and box of an LF_DEM-format configuration file, in jamflow's axes.
+
+    LF_DEM's columns are x (flow), y (vorticity), z (gradient); jamflow's y is the gradient
+    and z the vorticity (docs/conventions.md), so the last two columns swap."""
     with open(path) as f:
         lines = f.readlines()
-    box = [float(v) for v in lines[1].split()[4:7]]
+    lx, ly_lf, lz_lf = (float(v) for v in lines[1].split()[4:7])
+    box = [lx, lz_lf, ly_lf]
     shift = float(lines[1].split()[9])
-    pos = [[float(v) for v in line.split()[:3]] for line in lines[2:] if line.strip()]
+    pos = []
+    for line in lines[2:]:
+        if line.strip():
+            x, y_lf, z_lf = (float(v) for v in line.split()[:3])
+            pos.append([x, z_lf, y_lf])
     return pos, box, shift
 
 
