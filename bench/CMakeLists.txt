@@ -63,4 +63,7 @@ if(JAMFLOW_BUILD_TESTS)
   set_tests_properties(scaling_scripts_smoke PROPERTIES LABELS unit TIMEOUT 30)
   add_test(NAME collect_scaling_selftest COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/collect_scaling.py --self-test)
   set_tests_properties(collect_scaling_selftest PROPERTIES LABELS unit TIMEOUT 30)
+  # The speed-against-error comparison: LF_DEM axes and Lees-Edwards images.
+  add_test(NAME engine_bench_selftest COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/engine_bench.py --self-test)
+  set_tests_properties(engine_bench_selftest PROPERTIES LABELS unit TIMEOUT 30)
 endif()

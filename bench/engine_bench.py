@@ -203,8 +203,34 @@ def error(args):
           f"resolved by this short window.")
 
 
+def self_test():
+    """The comparison reads LF_DEM's (x, vorticity, gradient) columns as jamflow's (x, z, y): a
+    particle that crossed the gradient boundary, shifted by the Lees-Edwards offset, differs
+    from its uncrossed twin only by the small real displacement."""
+    import tempfile
+    L, shift = 10.0, 3.0
+    header = f"# np1 np2 vf lx ly lz vf1 vf2 disp\n# 2 0 0.1 {L} {L} {L} 0.1 0 {shift}\n"
+    # LF_DEM columns: x, y (vorticity), z (gradient), radius.
+    a = header + "5.0 4.0 9.99 1\n1.0 1.0 1.0 1\n"
+    b = header + f"{5.0 - shift + 0.001} 4.0 0.0 1\n1.0 1.0 1.0 1\n"  # crossed the top in z_LF
+    with tempfile.TemporaryDirectory() as tmp:
+        fa, fb = os.path.join(tmp, "a.dat"), os.path.join(tmp, "b.dat")
+        with open(fa, "w") as f:
+            f.write(a)
+        with open(fb, "w") as f:
+            f.write(b)
+        pos, box, s = read_positions(fa)
+        assert pos[0] == [5.0, 9.99, 4.0] and box == [L, L, L] and s == shift, (pos, box, s)
+        d = max_displacement_difference(fa, fb)
+    assert abs(d - (0.001 ** 2 + 0.01 ** 2) ** 0.5) < 1e-9, d
+    print("engine_bench self-test passed")
+
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--self-test"]:
+        self_test()
+        sys.exit(0)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("what", choices=["steps", "error", "local"])
     p.add_argument("--petsc", default="", help="`steps`: PETSc options for every run, e.g. '-pc_type pbjacobi'")
