@@ -45,6 +45,12 @@ def run(jamflow, ranks, out, sets, petsc=()):
     return t, rows, " ".join(cmd)
 
 
+def loop_seconds(timings):
+    """Seconds of the step loop: timings.json total without output and start-up."""
+    s = timings["seconds"]
+    return s["total"] - s["output"] - s.get("startup", 0.0)
+
+
 def mean_eta(rows, strain_from):
     """Time-averaged eta_r = stress * dt_total / d_strain over rows past strain_from."""
     sel = [r for r in rows if float(r["strain"]) >= strain_from - 1e-12]
@@ -86,7 +92,7 @@ def steps(args):
                 commands.append(cmd)
                 s = t["seconds"]
                 strain = float(rows[-1]["strain"])
-                loop = s["total"] - s["output"]
+                loop = loop_seconds(t)
                 table.append([n, stress, ranks, t["steps"], f"{strain:.3g}", f"{loop / t['steps']:.4f}",
                               f"{loop / strain:.1f}", f"{t['steps'] / strain:.0f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                               f"{s['assembly']:.2f}", f"{s['solve']:.2f}", f"{s['pairs']:.2f}", f"{s['stress']:.2f}",
@@ -166,7 +172,7 @@ def local(args):
             ref, ref_out = eta, out
         dx = max_displacement_difference(os.path.join(out, "final_configuration.dat"),
                                          os.path.join(ref_out, "final_configuration.dat"))
-        loop = t["seconds"]["total"] - t["seconds"]["output"] - t["seconds"].get("startup", 0.0)
+        loop = loop_seconds(t)
         table.append([n, name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                       f"{eta:.6g}", f"{abs(eta - ref) / ref:.2e}", f"{dx:.2e}"])
         print(table[-1], flush=True)
@@ -191,7 +197,7 @@ def error(args):
         strain = float(rows[-1]["strain"])
         eta = mean_eta(rows, 0.5 * strain)
         ref = eta if ref is None else ref
-        loop = t["seconds"]["total"] - t["seconds"]["output"] - t["seconds"].get("startup", 0.0)
+        loop = loop_seconds(t)
         table.append([name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                       f"{eta:.5g}", f"{abs(eta - ref) / ref:.2e}"])
         print(table[-1], flush=True)

@@ -62,10 +62,10 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::Si
   w.attribute("next_snapshot", clocks.next_snapshot);
   w.attribute("next_checkpoint", clocks.next_checkpoint);
   w.attribute("snapshot_index", static_cast<std::int64_t>(clocks.snapshot_index));
-  w.attribute("interval_max_overlap", clocks.interval_max_overlap);
-  w.attribute("interval_dt_sum", clocks.interval_dt_sum);
-  w.attribute("interval_steps", static_cast<std::int64_t>(clocks.interval_steps));
-  w.attribute("interval_cg", static_cast<std::int64_t>(clocks.interval_cg));
+  w.attribute("interval_max_overlap", clocks.interval.max_overlap);
+  w.attribute("interval_dt_sum", clocks.interval.dt_sum);
+  w.attribute("interval_steps", static_cast<std::int64_t>(clocks.interval.steps));
+  w.attribute("interval_cg", static_cast<std::int64_t>(clocks.interval.cg));
   w.attribute("format", std::string("jamflow-checkpoint-1"));
   w.close();
 }
@@ -95,10 +95,10 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   c.clocks.next_snapshot = r.attribute_double("next_snapshot");
   c.clocks.next_checkpoint = r.attribute_double("next_checkpoint");
   c.clocks.snapshot_index = r.attribute_int64("snapshot_index");
-  c.clocks.interval_max_overlap = r.attribute_double("interval_max_overlap");
-  c.clocks.interval_dt_sum = r.attribute_double("interval_dt_sum");
-  c.clocks.interval_steps = r.attribute_int64("interval_steps");
-  c.clocks.interval_cg = r.attribute_int64("interval_cg");
+  c.clocks.interval.max_overlap = r.attribute_double("interval_max_overlap");
+  c.clocks.interval.dt_sum = r.attribute_double("interval_dt_sum");
+  c.clocks.interval.steps = r.attribute_int64("interval_steps");
+  c.clocks.interval.cg = r.attribute_int64("interval_cg");
   return c;
 }
 

@@ -58,11 +58,6 @@ struct Timings {
   }
 };
 
-/// What accumulates between two rheology rows.
-struct Interval {
-  double max_overlap = 0.0, dt_sum = 0.0;
-  long long steps = 0, cg = 0;
-};
 
 class Run {
  public:
@@ -95,7 +90,6 @@ class Run {
   std::optional<FlowStateDetector> detector_;
   Clocks clocks_;
   Timings timings_;
-  Interval interval_;
   double wall_start_ = 0.0, last_checkpoint_wall_ = 0.0, last_progress_wall_ = 0.0;
   double strain_start_ = 0.0;
   std::vector<double> rank_loads_;  ///< rank 0: per rank owned, ghosts, phase seconds
@@ -105,6 +99,7 @@ class Run {
   int loop();
   int fail_together(const std::string& why);  ///< a failure every rank threw (RunFailure, SolverError)
   int fail_alone(const std::string& why);     ///< anything else: possibly this rank only; aborts all
+  void write_failure(const std::string& why, bool with_rank) const;  ///< failure.json
   void write_row();
   void adapt_stiffness(double max_overlap);
   void checkpoint();
@@ -188,8 +183,6 @@ int Run::start_from_checkpoint() {
   state_.contacts.restore(c.contacts, state_.particles);
   model_.set_normal_stiffness(c.kn);
   clocks_ = c.clocks;
-  interval_ = Interval{c.clocks.interval_max_overlap, c.clocks.interval_dt_sum, c.clocks.interval_steps,
-                       c.clocks.interval_cg};
   detector_->restore(c.flow_state);
   strain_start_ = c.strain_start;
   table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(),
@@ -225,14 +218,14 @@ void Run::write_row() {
   r.contacts_per_particle = o.contacts_per_particle;
   r.frictional_fraction = o.frictional_fraction;
   r.min_gap = o.min_gap;
-  r.max_overlap = std::max(o.max_overlap, interval_.max_overlap);
-  r.dt = interval_.steps > 0 ? interval_.dt_sum / interval_.steps : 0.0;
-  r.cg_iterations = interval_.steps > 0 ? static_cast<double>(interval_.cg) / interval_.steps : m.cg_iterations;
+  r.max_overlap = std::max(o.max_overlap, clocks_.interval.max_overlap);
+  r.dt = clocks_.interval.mean_dt();
+  r.cg_iterations = clocks_.interval.steps > 0 ? static_cast<double>(clocks_.interval.cg) / clocks_.interval.steps : m.cg_iterations;
   r.kn = model_.contact.kn;
   rows_.push_back(r);
   if (root()) table_->append_row(to_values(r));
   if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive) adapt_stiffness(r.max_overlap);
-  interval_ = Interval{};
+  clocks_.interval = Interval{};
   timings_.output += MPI_Wtime() - t0;
 }
 
@@ -249,10 +242,6 @@ void Run::checkpoint() {
   // continuation sees the same pair order, ownership and (cold) warm starts: restarts are
   // bitwise identical on the same rank count.
   integrator_->rebuild(state_, dynamics::Repartition::on_imbalance);
-  clocks_.interval_max_overlap = interval_.max_overlap;
-  clocks_.interval_dt_sum = interval_.dt_sum;
-  clocks_.interval_steps = interval_.steps;
-  clocks_.interval_cg = interval_.cg;
   write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
                    detector_->serialise(), strain_start_);
   last_checkpoint_wall_ = elapsed();
@@ -306,7 +295,7 @@ void Run::progress(bool force) {
   fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  {:8s}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
              run_strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
              rows_.empty() ? 0.0 : rows_.back().eta_r, state, state_.step,
-             interval_.steps > 0 ? interval_.dt_sum / interval_.steps : 0.0, eta_s);
+             clocks_.interval.mean_dt(), eta_s);
   std::fflush(stdout);
 }
 
@@ -331,10 +320,7 @@ int Run::loop() {
       const double target = std::min(clocks_.next_output, strain_end);
       const auto rep = integrator_->step(state_, drive_, target - strain);
       timings_.add(rep);
-      interval_.max_overlap = std::max(interval_.max_overlap, rep.max_overlap);
-      interval_.dt_sum += rep.dt;
-      interval_.cg += rep.cg_iterations;
-      ++interval_.steps;
+      clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
       detector_->record(state_.time, run_strain(), rep.rate_start);
       const double s_now = run_strain();
       if (s_now >= target - tol) {
@@ -394,13 +380,18 @@ int Run::loop() {
   return kFinished;
 }
 
+void Run::write_failure(const std::string& why, bool with_rank) const {
+  nlohmann::json j = {{"error", why}, {"strain", run_strain()}, {"step", state_.step}, {"time", state_.time}};
+  if (with_rank) j["rank"] = rank_;
+  io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+}
+
 int Run::fail_together(const std::string& why) {
   // Every rank threw the same failure from reduced data: stop cleanly, keep the last good
   // checkpoint and say why.
   if (root()) {
     fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", run_strain(), state_.step, why);
-    nlohmann::json j = {{"error", why}, {"strain", run_strain()}, {"step", state_.step}, {"time", state_.time}};
-    io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+    write_failure(why, false);
   }
   return kFailed;
 }
@@ -412,9 +403,7 @@ int Run::fail_alone(const std::string& why) {
   std::fprintf(stderr, "jamflow run: error on rank %d at strain %.6g, step %lld: %s\n", rank_, run_strain(),
                state_.step, why.c_str());
   try {
-    nlohmann::json j = {{"error", why}, {"rank", rank_}, {"strain", run_strain()}, {"step", state_.step},
-                        {"time", state_.time}};
-    io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+    write_failure(why, true);
   } catch (const std::exception&) {
     // The diagnosis is on stderr; the failure file is a courtesy.
   }

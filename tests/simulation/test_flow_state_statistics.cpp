@@ -1,7 +1,9 @@
 // Flow-state detection and steady-state statistics on synthetic histories with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "jamflow/simulation/flow_state.hpp"
 #include "jamflow/simulation/statistics.hpp"
@@ -111,28 +113,24 @@ TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
 // although it is longer than rest_time stress times (2.5 time units at 20 sigma0).
 TEST(FlowState, ShortStallAtHighStressIsNotAnArrest) {
   const double sigma = 20.0, steady_rate = sigma / 550.0;
-  FlowStateDetector d(defaults(), sigma);
-  double strain = 0.0;
-  bool ever = false;
-  for (double t = 0.0; t < 40.0; t += 0.01) {
-    const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;  // a 4-unit stall
-    strain += rate * 0.01;
-    d.record(t, strain, rate);
-    if (d.arrested(0.9)) ever = true;
-  }
-  EXPECT_FALSE(ever);
+  // Flow, a 4-unit stall, flow again; the verdicts met on the way.
+  auto verdicts = [&](FlowStateCriteria c) {
+    FlowStateDetector d(c, sigma);
+    double strain = 0.0;
+    std::vector<FlowState> seen;
+    for (double t = 0.0; t < 40.0; t += 0.01) {
+      const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;
+      strain += rate * 0.01;
+      d.record(t, strain, rate);
+      if (auto v = d.arrested(0.9)) seen.push_back(*v);
+    }
+    return seen;
+  };
+  EXPECT_TRUE(verdicts(defaults()).empty());
   FlowStateCriteria bare = defaults();
   bare.min_rest_time = 0.0;  // the bare 2.5-unit window calls the stall a jam
-  FlowStateDetector e(bare, sigma);
-  strain = 0.0;
-  bool jammed = false;
-  for (double t = 0.0; t < 40.0; t += 0.01) {
-    const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;
-    strain += rate * 0.01;
-    e.record(t, strain, rate);
-    if (auto v = e.arrested(0.9); v && *v == FlowState::shear_jammed) jammed = true;
-  }
-  EXPECT_TRUE(jammed);
+  const auto seen = verdicts(bare);
+  EXPECT_NE(std::find(seen.begin(), seen.end(), FlowState::shear_jammed), seen.end());
 }
 
 TEST(FlowState, SerialiseRestoreGivesTheSameVerdicts) {

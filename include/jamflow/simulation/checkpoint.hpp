@@ -4,6 +4,7 @@
 // and the column owner table), in one HDF5 file written atomically (tmp + rename).
 #include <mpi.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -11,12 +12,23 @@
 
 namespace jamflow::simulation {
 
+/// What accumulates between two rheology rows (a wall-clock checkpoint can fall between).
+struct Interval {
+  double max_overlap = 0.0, dt_sum = 0.0;
+  long long steps = 0, cg = 0;
+  void add_step(double step_max_overlap, double dt, int cg_iterations) {
+    max_overlap = std::max(max_overlap, step_max_overlap);
+    dt_sum += dt;
+    cg += cg_iterations;
+    ++steps;
+  }
+  double mean_dt() const { return steps > 0 ? dt_sum / steps : 0.0; }
+};
+
 struct Clocks {
   double next_output = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;
   long long snapshot_index = 0;
-  // What accumulates between two rheology rows (a wall-clock checkpoint can fall between).
-  double interval_max_overlap = 0.0, interval_dt_sum = 0.0;
-  long long interval_steps = 0, interval_cg = 0;
+  Interval interval;
 };
 
 struct Checkpoint {
