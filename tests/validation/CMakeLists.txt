@@ -6,7 +6,8 @@
 set(validation_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_mpi_yield_when_idle=1")
 set(jamflow_exe $<TARGET_FILE:jamflow>)
 set(campaigns ${PROJECT_SOURCE_DIR}/campaigns)
-set(check ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_flow_curves.py)
+# One string, not a CMake list: it is spliced into a bash -c command line, where a list's ";" would split it.
+set(check "${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_flow_curves.py")
 
 # phi 0.56: F_A 0 thickens discontinuously; F_A 0.3 is unyielded at 0.02 sigma0 and flows above.
 add_test(NAME validation_flow_curves_phi056
