@@ -4,6 +4,7 @@
   engine_bench.py steps  --jamflow J --out bench/results/engine_steps   [--ranks 1 2] [--n 500 2000] [--stress 1 50]
   engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
   engine_bench.py local  --jamflow J --from RUN_DIR [--stress 1] [--strain 0.02] [--set k=v ...]
+  engine_bench.py variants --jamflow J --variant NAME=k=v,k=v ... [--repeats 3] [--corun] [--n 2000] [--ranks 1 2]
 
 `steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
 configuration; reports wall time per step and per unit strain, steps per strain, CG
@@ -12,6 +13,13 @@ iterations per step and the phase split from timings.json.
 lubrication cut-off, squeeze-only lubrication), each compared with a tight reference run
 (disp_max 2.5e-4, rtol 1e-10): cost per strain and the difference of the time-averaged eta_r
 over the same strain window. Results as CSV + markdown with machine, command, ranks, date.
+`variants`: solver (or any scene) settings compared on the `steps` scene, repetitions
+interleaved (variant after variant, rank count after rank count) so that a drift of this VM's
+speed hits every variant alike; reports the best of the repetitions and their spread
+(max/min), the 2-rank speed-up of each variant and its time against the first variant.
+`--corun` adds the machine's own ceiling: two 1-rank copies of the first variant pinned to
+cores 0 and 1 at the same time; their slowdown against one copy alone is what sharing the
+VM's cores (caches, memory bandwidth, host) costs before any communication.
 `local`: the same variants over a short window (default strain 0.02) from the final (steady)
 configuration of a finished run, with its final kn held fixed (so that no stiffness adaptation
 differs between variants), short enough that trajectories have not separated chaotically: the
@@ -28,8 +36,8 @@ import subprocess
 import sys
 
 
-def run(jamflow, ranks, out, sets, petsc=()):
-    cmd = ([jamflow] if ranks == 1 else ["mpiexec", "--oversubscribe", "-np", str(ranks), jamflow])
+def run(jamflow, ranks, out, sets, petsc=(), prefix=(), wait=True):
+    cmd = list(prefix) + ([jamflow] if ranks == 1 else ["mpiexec", "--oversubscribe", "-np", str(ranks), jamflow])
     cmd += ["run", os.path.join(ROOT, "scenes", "validation.toml"), "--out", out, "--quiet"]
     for s in sets:
         cmd += ["--set", s]
@@ -37,12 +45,18 @@ def run(jamflow, ranks, out, sets, petsc=()):
         cmd += ["--"] + list(petsc)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    if not wait:
+        return subprocess.Popen(cmd, env=env), " ".join(cmd)
     subprocess.run(cmd, check=True, env=env)
+    return read_run(out) + (" ".join(cmd),)
+
+
+def read_run(out):
     with open(os.path.join(out, "timings.json")) as f:
         t = json.load(f)
     with open(os.path.join(out, "rheology.csv")) as f:
         rows = list(csv.DictReader(f))
-    return t, rows, " ".join(cmd)
+    return t, rows
 
 
 def loop_seconds(timings):
@@ -78,6 +92,11 @@ def write(out, name, header, table, commands, note):
         f.write("\nCommands:\n\n```\n" + "\n".join(commands) + "\n```\n")
 
 
+def steps_sets(n, stress, strain):
+    return [f"particles.count={n}", f"shear.stress={stress}", f"shear.strain={strain}", "output.data_interval=0.01",
+            "output.checkpoint_interval=0"]
+
+
 def steps(args):
     header = ["N", "stress", "ranks", "steps", "strain", "s_per_step", "s_per_strain", "steps_per_strain",
               "cg_per_step", "assembly_s", "solve_s", "pairs_s", "stress_s", "rebuild_s"]
@@ -86,9 +105,8 @@ def steps(args):
         for stress in args.stress:
             for ranks in args.ranks:
                 out = os.path.join(args.work, f"steps{args.tag}_N{n}_s{stress}_np{ranks}")
-                t, rows, cmd = run(args.jamflow, ranks, out, [f"particles.count={n}", f"shear.stress={stress}",
-                                                              f"shear.strain={args.strain}", "output.data_interval=0.01",
-                                                              "output.checkpoint_interval=0"], args.petsc.split())
+                t, rows, cmd = run(args.jamflow, ranks, out, steps_sets(n, stress, args.strain) + args.set,
+                                   args.petsc.split())
                 commands.append(cmd)
                 s = t["seconds"]
                 strain = float(rows[-1]["strain"])
@@ -102,6 +120,70 @@ def steps(args):
           f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, default CG rtol (1e-6), from the generated "
           f"configuration (seed 1), strain {args.strain}. Per-step times exclude output evaluations; the "
           f"first strain units after start-up are not steady state, so steps/strain is indicative.")
+
+
+def parse_variant(text):
+    """NAME=k=v,k=v -> (NAME, ["k=v", ...]); NAME alone means the scene defaults."""
+    name, _, sets = text.partition("=")
+    return name, [kv for kv in sets.split(",") if kv]
+
+
+def variants(args):
+    chosen = [parse_variant(v) for v in args.variant] or [("defaults", [])]
+    n, stress = args.n[0], args.stress[0]
+    per_step = {}  # (variant, ranks) -> [ms per step of each repetition]
+    info, commands = {}, []
+
+    def record(key, out, cmd):
+        t, _ = read_run(out)
+        per_step.setdefault(key, []).append(1e3 * loop_seconds(t) / t["steps"])
+        info[key] = (t["steps"], t["cg_iterations"] / t["steps"])
+        if cmd not in commands:
+            commands.append(cmd)
+        print(key, f"{per_step[key][-1]:.2f} ms/step", flush=True)
+
+    for rep in range(args.repeats):
+        for name, sets in chosen:
+            for ranks in args.ranks:
+                out = os.path.join(args.work, f"variant_{name}_np{ranks}")
+                _, _, cmd = run(args.jamflow, ranks, out, steps_sets(n, stress, args.strain) + sets)
+                record((name, str(ranks)), out, cmd)
+        if args.corun:  # two pinned 1-rank copies of the first variant at once
+            name, sets = chosen[0]
+            procs = []
+            for core in (0, 1):
+                out = os.path.join(args.work, f"corun_core{core}")
+                p, cmd = run(args.jamflow, 1, out, steps_sets(n, stress, args.strain) + sets,
+                             prefix=["taskset", "-c", str(core)], wait=False)
+                procs.append((p, out, cmd))
+            copies = []
+            for p, out, cmd in procs:
+                if p.wait() != 0:
+                    raise SystemExit(f"co-run copy failed: {cmd}")
+                t, _ = read_run(out)
+                copies.append(1e3 * loop_seconds(t) / t["steps"])
+                info[(name, "2 x 1 (co-run)")] = (t["steps"], t["cg_iterations"] / t["steps"])
+                if cmd not in commands:
+                    commands.append(cmd)
+            per_step.setdefault((name, "2 x 1 (co-run)"), []).append(sum(copies) / len(copies))  # mean copy
+            print("co-run copies", [f"{c:.2f}" for c in copies], "ms/step", flush=True)
+    header = ["variant", "N", "stress", "ranks", "steps", "cg_per_step", "best_ms_per_step", "spread",
+              "speedup_vs_1_rank", "time_vs_first_variant"]
+    table = []
+    for (name, ranks), times in per_step.items():
+        best = min(times)
+        one = min(per_step[(name, "1")]) if (name, "1") in per_step else float("nan")
+        first = min(per_step[(chosen[0][0], ranks)]) if (chosen[0][0], ranks) in per_step else float("nan")
+        steps_, cg = info[(name, ranks)]
+        table.append([name, n, stress, ranks, steps_, f"{cg:.1f}", f"{best:.2f}", f"{max(times) / best:.2f}",
+                      f"{one / best:.2f}", f"{best / first:.2f}"])
+    variants_text = "; ".join(f"{name}: {', '.join(sets) or 'scene defaults'}" for name, sets in chosen)
+    write(args.out, "engine_variants" + args.tag, header, table, commands,
+          f"phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from the generated "
+          f"configuration (seed 1). Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
+          f"(spread = max/min); ms per step of the step loop (no output, no start-up). speedup_vs_1_rank: the "
+          f"variant's 1-rank best over this row's best (for the co-run row: one copy alone over one of two "
+          f"copies together, the mean of the two copies, i.e. below 1 when the copies slow each other down).")
 
 
 def read_positions(path):
@@ -238,11 +320,14 @@ if __name__ == "__main__":
         self_test()
         sys.exit(0)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["steps", "error", "local"])
+    p.add_argument("what", choices=["steps", "error", "local", "variants"])
     p.add_argument("--petsc", default="", help="`steps`: PETSc options for every run, e.g. '-pc_type pbjacobi'")
     p.add_argument("--tag", default="", help="`steps`: suffix of the result files (engine_steps<TAG>)")
     p.add_argument("--from", help="`local`: a finished run whose final configuration starts the window")
-    p.add_argument("--set", action="append", default=[], help="`local`: extra scene override k=v")
+    p.add_argument("--set", action="append", default=[], help="`steps`, `local`: extra scene override k=v")
+    p.add_argument("--variant", action="append", default=[], help="`variants`: NAME=k=v,k=v (scene overrides)")
+    p.add_argument("--repeats", type=int, default=3, help="`variants`: interleaved repetitions")
+    p.add_argument("--corun", action="store_true", help="`variants`: also time two pinned 1-rank copies at once")
     p.add_argument("--jamflow", required=True)
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     p.add_argument("--work", default="/tmp/jamflow_bench")
@@ -251,4 +336,4 @@ if __name__ == "__main__":
     p.add_argument("--ranks", type=int, nargs="+", default=[1])
     p.add_argument("--strain", type=float, default=0.1)
     a = p.parse_args()
-    {"steps": steps, "error": error, "local": local}[a.what](a)
+    {"steps": steps, "error": error, "local": local, "variants": variants}[a.what](a)

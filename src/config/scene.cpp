@@ -408,6 +408,8 @@ std::vector<Field> make_fields() {
   section(f, "solver", &S::solver)
       .real("ksp_rtol", &S::Solver::ksp_rtol, "(0, 1)")
       .integer("ksp_max_it", &S::Solver::ksp_max_it, "[1, 2147483647]")
+      .integer("guess_depth", &S::Solver::guess_depth, "[1, 8]")
+      .integer("pc_lag", &S::Solver::pc_lag, "[1, 1000]")
       .text("petsc_options", &S::Solver::petsc_options, "any string");
   return f;
 }

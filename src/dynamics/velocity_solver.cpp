@@ -46,10 +46,12 @@ bool all_zero(MPI_Comm comm, const std::vector<double>& v) {
 
 }  // namespace
 
-VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, double rtol, int max_iterations)
+VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const SolverSettings& settings)
     : comm_(comm), system_(comm, prefix) {
-  system_.set_rtol(rtol);
-  system_.set_max_iterations(max_iterations);
+  system_.set_rtol(settings.rtol);
+  system_.set_max_iterations(settings.max_iterations);
+  system_.set_guess_depth(settings.guess_depth);
+  system_.set_preconditioner_lag(settings.preconditioner_lag);
 }
 
 void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix) {

@@ -8,17 +8,10 @@
 #include <numeric>
 #include <sstream>
 
+#include "petsc_check.hpp"
+
 namespace jamflow::hydro {
 namespace {
-
-// Turns a PETSc error code into a C++ exception naming the failed call.
-void check_petsc(PetscErrorCode ierr, const char* call) {
-  if (ierr == 0) return;
-  const char* text = nullptr;
-  PetscErrorMessage(ierr, &text, nullptr);
-  throw PetscCallError(std::string("PETSc call failed: ") + call + ": " + (text ? text : "unknown error"));
-}
-#define JF_PETSC(call) check_petsc((call), #call)
 
 bool type_contains(const char* type, const char* part) {
   return type != nullptr && std::strstr(type, part) != nullptr;
@@ -61,8 +54,9 @@ ResistanceSystem::ResistanceSystem(MPI_Comm comm, const std::string& options_pre
 
 ResistanceSystem::~ResistanceSystem() {
   // Destructors must not throw: ignore PETSc error codes here.
-  for (auto& entry : slot_solutions_) VecDestroy(&entry.second);
+  history_.clear_noexcept();
   VecDestroy(&rhs_);
+  VecDestroy(&x_);
   KSPDestroy(&ksp_);
   MatDestroy(&matrix_);
 }
@@ -140,9 +134,21 @@ void ResistanceSystem::apply_default_sub_pc() {
   sub_pc_configured_ = true;
 }
 
-void ResistanceSystem::reuse_preconditioner(bool reuse) {
-  require_matrix("reuse_preconditioner");
-  JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse && !fallback_active_ ? PETSC_TRUE : PETSC_FALSE));
+void ResistanceSystem::reuse_preconditioner(bool reuse) { forced_reuse_ = reuse; }
+
+void ResistanceSystem::set_preconditioner_lag(int lag) {
+  if (lag < 1) throw std::invalid_argument("ResistanceSystem::set_preconditioner_lag: lag must be >= 1");
+  pc_lag_ = lag;
+  pc_age_ = lag;  // the next assembly refactors
+}
+
+void ResistanceSystem::choose_preconditioner_reuse() {
+  // A lagged factorisation is still an SPD preconditioner, so CG still reaches the tolerance;
+  // only the iteration count grows (docs/solver.md "preconditioner lag").
+  const bool lagged = pc_age_ + 1 < pc_lag_;
+  if (!forced_reuse_) pc_age_ = lagged ? pc_age_ + 1 : 0;
+  const bool reuse = (forced_reuse_ || lagged) && !fallback_active_;
+  JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE));
 }
 
 void ResistanceSystem::set_rtol(double rtol) {
@@ -206,6 +212,9 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
               first_global_block == first_block_ && columns == structure_) ? 1 : 0;
   int all_same = 0;
   MPI_Allreduce(&same, &all_same, 1, MPI_INT, MPI_MIN, comm_);
+  // A new structure call (a neighbour-list rebuild, a restart) starts a fresh factorisation
+  // either way, so that a run restarted here refactors where the uninterrupted run does.
+  pc_age_ = pc_lag_;
   if (all_same) return false;
 
   const bool sizes_changed = n_local_blocks != n_local_blocks_ || n_global != n_global_blocks_;
@@ -217,13 +226,14 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   for (const auto& c : structure_) row_offset_.push_back(row_offset_.back() + c.size());
   if (sizes_changed) clear_warm_starts();
   VecDestroy(&rhs_);
+  VecDestroy(&x_);
   // A fresh KSP: PCs cannot change the local size of their operator after use.
   JF_PETSC(KSPDestroy(&ksp_));
   JF_PETSC(MatDestroy(&matrix_));
   build_matrix();
   JF_PETSC(KSPCreate(comm_, &ksp_));
   configure_ksp();
-  JF_PETSC(MatCreateVecs(matrix_, nullptr, &rhs_));
+  JF_PETSC(MatCreateVecs(matrix_, &x_, &rhs_));
   assembled_ = false;
   ++structure_builds_;
   return true;
@@ -363,28 +373,15 @@ void ResistanceSystem::end_assembly() {
   // Tells the KSP that the operator changed, so the next solve refactors the preconditioner
   // (same nonzero pattern: numeric setup only).
   JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  choose_preconditioner_reuse();
+  history_.matrix_changed();
   assembling_ = false;
   assembled_ = true;
 }
 
-void ResistanceSystem::clear_warm_starts() {
-  for (auto& entry : slot_solutions_) VecDestroy(&entry.second);
-  slot_solutions_.clear();
-}
+void ResistanceSystem::clear_warm_starts() { history_.clear(); }
 
-Vec ResistanceSystem::slot_vector(int slot, bool* has_guess) {
-  auto it = slot_solutions_.find(slot);
-  if (it != slot_solutions_.end()) {
-    *has_guess = true;
-    return it->second;
-  }
-  Vec v = nullptr;
-  JF_PETSC(MatCreateVecs(matrix_, &v, nullptr));
-  JF_PETSC(VecZeroEntries(v));
-  slot_solutions_[slot] = v;
-  *has_guess = false;
-  return v;
-}
+void ResistanceSystem::set_guess_depth(int depth) { history_.set_depth(depth); }
 
 namespace {
 void copy_into_vec(const double* src, Vec v) {
@@ -411,28 +408,27 @@ SolveStats ResistanceSystem::solve(const double* rhs_local, double* x_local, int
   copy_into_vec(rhs_local, rhs_);
   PetscReal rhs_norm = 0.0;
   JF_PETSC(VecNorm(rhs_, NORM_2, &rhs_norm));
-  bool has_guess = false;
-  Vec x = slot_vector(slot, &has_guess);
   if (rhs_norm == 0.0) {  // R is SPD: the answer is exactly zero; CG's relative test would not stop
-    JF_PETSC(VecZeroEntries(x));
     std::fill(x_local, x_local + local_size(), 0.0);
     SolveStats stats;
     stats.reason = KSP_CONVERGED_ATOL;
     return stats;
   }
+  Vec x = x_;
   apply_default_sub_pc();
-  JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
   const double t0 = MPI_Wtime();
+  const bool has_guess = history_.form_guess(matrix_, slot, rhs_, x);
+  JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
   JF_PETSC(KSPSolve(ksp_, rhs_, x));
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
   if ((reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_PC_FAILED) && switch_to_fallback_pc()) {
-    JF_PETSC(KSPSetInitialGuessNonzero(ksp_, has_guess ? PETSC_TRUE : PETSC_FALSE));
-    if (!has_guess) JF_PETSC(VecZeroEntries(x));
+    history_.form_guess(matrix_, slot, rhs_, x);  // the same guess again
     JF_PETSC(KSPSolve(ksp_, rhs_, x));  // the same solve, converged or reported below
   }
   const double seconds = MPI_Wtime() - t0;
   SolveStats stats = finish_solve(rhs_, x, seconds);
+  history_.record(slot, x);
   copy_from_vec(x, x_local);
   return stats;
 }
@@ -490,11 +486,9 @@ std::vector<SolveStats> ResistanceSystem::solve_many(const std::vector<const dou
     JF_PETSC(MatDenseGetColumnVecWrite(B, k, &col));
     copy_into_vec(rhs_local[k], col);
     JF_PETSC(MatDenseRestoreColumnVecWrite(B, k, &col));
-    bool has_guess = false;
-    Vec guess = slot_vector(slots[k], &has_guess);
-    any_guess = any_guess || has_guess;
+    copy_into_vec(rhs_local[k], rhs_);
     JF_PETSC(MatDenseGetColumnVecWrite(X, k, &col));
-    JF_PETSC(VecCopy(guess, col));
+    any_guess = history_.form_guess(matrix_, slots[k], rhs_, col) || any_guess;
     JF_PETSC(MatDenseRestoreColumnVecWrite(X, k, &col));
   }
   apply_default_sub_pc();
@@ -547,8 +541,7 @@ std::vector<SolveStats> ResistanceSystem::solve_many(const std::vector<const dou
         throw;
       }
     }
-    bool dummy = false;
-    JF_PETSC(VecCopy(xcol, slot_vector(slots[k], &dummy)));
+    history_.record(slots[k], xcol);
     copy_from_vec(xcol, x_local[k]);
     JF_PETSC(VecDestroy(&r));
     JF_PETSC(MatDenseRestoreColumnVecRead(B, k, &bcol));

@@ -121,7 +121,9 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   for (double a : config.radius) a_max = std::max(a_max, a);
   domain_.emplace(comm_, config.box, model_.pair_range(a_max, a_max), scene_.neighbour.skin,
                   scene_.decomposition.repartition_threshold);
-  solver_.emplace(comm_, opt_.petsc_prefix, scene_.solver.ksp_rtol, scene_.solver.ksp_max_it);
+  solver_.emplace(comm_, opt_.petsc_prefix,
+                  dynamics::SolverSettings{scene_.solver.ksp_rtol, scene_.solver.ksp_max_it, scene_.solver.guess_depth,
+                                           scene_.solver.pc_lag});
   dynamics::StepSettings st;
   st.method = scene_.integrator.method;
   st.disp_max = scene_.integrator.disp_max;

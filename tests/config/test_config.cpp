@@ -207,6 +207,8 @@ Scene unusual_scene() {
   s.run.quiet = true;
   s.solver.ksp_rtol = 0.5;
   s.solver.ksp_max_it = 2147483647;
+  s.solver.guess_depth = 8;
+  s.solver.pc_lag = 1000;
   s.solver.petsc_options = "-a \"quoted\" back\\slash 'single' \t tab";
   return s;
 }

@@ -49,10 +49,18 @@ struct Motion {
   double shear_stress = 0.0;
 };
 
+/// The scene's [solver] choices that the velocity solve needs (docs/solver.md).
+struct SolverSettings {
+  double rtol = 1e-6;
+  int max_iterations = 10000;
+  int guess_depth = 1;         ///< recent solutions per slot in the initial-guess projection
+  int preconditioner_lag = 1;  ///< predictor assemblies served by one factorisation
+};
+
 class VelocitySolver {
  public:
   /// PETSc options with `prefix` pass through (e.g. -jamflow_pc_type gamg).
-  VelocitySolver(MPI_Comm comm, const std::string& petsc_prefix, double rtol, int max_iterations);
+  VelocitySolver(MPI_Comm comm, const std::string& petsc_prefix, const SolverSettings& settings);
 
   /// Declare the matrix structure for the current pair list (call after every rebuild).
   void set_structure(const Domain& domain, const ParticleStore& store, const std::vector<char>& in_matrix);

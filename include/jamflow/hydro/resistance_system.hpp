@@ -18,6 +18,8 @@
 
 #include <petscksp.h>
 
+#include "jamflow/hydro/solution_history.hpp"
+
 namespace jamflow::hydro {
 
 // One 6x6 block, row-major. Rows: force (3), torque (3); columns: U (3), Omega (3).
@@ -90,9 +92,9 @@ class ResistanceSystem {
   std::size_t structure_blocks() const;
   void assemble_all(const std::vector<double>& values);
 
-  // Solves R x = rhs (local parts, 6*n_local doubles each) with warm start from the previous
-  // solution of the same slot (independent right-hand-side families). Throws SolverError when the
-  // KSP did not converge.
+  // Solves R x = rhs (local parts, 6*n_local doubles each), starting from the initial guess
+  // that the slot's recent solutions give (independent right-hand-side families; see
+  // SolutionHistory). Throws SolverError when the KSP did not converge.
   SolveStats solve(const double* rhs_local, double* x_local, int slot);
   // Several right-hand sides with the same matrix; rhs[k], x[k], slots[k] as in solve().
   std::vector<SolveStats> solve_many(const std::vector<const double*>& rhs_local,
@@ -100,6 +102,9 @@ class ResistanceSystem {
                                      const std::vector<int>& slots,
                                      MultiRhsMethod method = MultiRhsMethod::kSequentialSolves);
   void clear_warm_starts();  // call when the particle numbering changed but the sizes did not
+  // Initial guesses from the last `depth` solutions of a slot (1: the previous one); clears them.
+  void set_guess_depth(int depth);
+  int guess_depth() const { return history_.depth(); }
 
   void multiply(const double* x_local, double* y_local) const;  // y = R x
 
@@ -113,10 +118,15 @@ class ResistanceSystem {
   MatrixTriplets gather_triplets(int root = 0) const;  // stored entries, sorted by (row, col)
   std::vector<double> gather_dense(int root = 0) const;  // row-major size x size on root, else empty
 
-  // Keep the current preconditioner through the next assemblies (true) or rebuild it after
-  // every assembly (false, the default). CG still converges to the tolerance with a
+  // Keep the current preconditioner through the next assemblies (true) or follow the lag
+  // policy below (false, the default). CG still converges to the tolerance with a
   // preconditioner of a nearby matrix; the integrator reuses the predictor's for the corrector.
+  // Call before the assembly it applies to.
   void reuse_preconditioner(bool reuse);
+  // Refactor the preconditioner at every `lag`-th assembly that is not a forced reuse
+  // (1: every one). Every set_structure() call restarts the count.
+  void set_preconditioner_lag(int lag);
+  int preconditioner_lag() const { return pc_lag_; }
 
   // Setters; values given through the options database take precedence.
   void set_rtol(double rtol);
@@ -140,9 +150,9 @@ class ResistanceSystem {
   void insert_structural_zeros();
   void configure_ksp();
   void apply_default_sub_pc();
+  void choose_preconditioner_reuse();
   bool switch_to_fallback_pc();
   void require_matrix(const char* caller) const;
-  Vec slot_vector(int slot, bool* has_guess);
   SolveStats finish_solve(Vec rhs, Vec x, double seconds) const;
   [[noreturn]] void throw_not_converged(Vec rhs, Vec x, KSPConvergedReason reason, PetscInt its) const;
 
@@ -151,7 +161,8 @@ class ResistanceSystem {
   Mat matrix_ = nullptr;
   KSP ksp_ = nullptr;
   Vec rhs_ = nullptr;  // work vector for the right-hand side
-  std::map<int, Vec> slot_solutions_;
+  Vec x_ = nullptr;    // work vector for the solution
+  SolutionHistory history_;
   PetscInt n_local_blocks_ = 0;
   PetscInt n_global_blocks_ = 0;
   PetscInt first_block_ = 0;
@@ -166,6 +177,9 @@ class ResistanceSystem {
   double rtol_ = 1e-8;
   PetscInt max_it_ = 10000;
   int structure_builds_ = 0;
+  bool forced_reuse_ = false;
+  int pc_lag_ = 1;
+  int pc_age_ = 1;  // counted assemblies served by the current factorisation
 };
 
 }  // namespace jamflow::hydro
