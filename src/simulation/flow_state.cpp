@@ -35,8 +35,8 @@ void FlowStateDetector::record(double time, double strain, double rate) {
   last_time_ = time;
   last_strain_ = strain;
   if (samples_.empty() || time - samples_.back().first >= window_ / 20.0) samples_.emplace_back(time, strain);
-  // Keep just enough history to span one window.
-  while (samples_.size() > 2 && time - samples_[1].first >= window_) samples_.pop_front();
+  // Keep just enough history to span 1.5 windows (the saturation test's three half-windows).
+  while (samples_.size() > 2 && time - samples_[1].first >= 1.5 * window_) samples_.pop_front();
 }
 
 double FlowStateDetector::strain_at(double t) const {
@@ -64,34 +64,38 @@ double FlowStateDetector::recent_rate() const {
 
 bool FlowStateDetector::strain_saturating() const {
   if (c_.saturation_ratio <= 0.0) return false;
-  // Not in the first 1.5 windows: a decelerating start-up (power-law creep included)
-  // looks saturating over a window that begins with the run.
-  if (last_time_ - first_time_ < 1.5 * window_) return false;
-  // Strain gained in the two halves of the last window.
-  const double mid = strain_at(last_time_ - 0.5 * window_);
-  const double first = std::abs(mid - strain_at(last_time_ - window_));
-  const double second = std::abs(last_strain_ - mid);
-  if (first <= 0.0) return false;  // no motion at all is the plain window test's case
-  const double q = second / first;
+  // Not in the first 2 windows: a decelerating start-up (power-law creep included)
+  // looks saturating over windows that begin with the run.
+  if (last_time_ - first_time_ < 2.0 * window_) return false;
+  // Strain gained in the last three half-windows, oldest first.
+  const double h = 0.5 * window_;
+  const double g3 = strain_at(last_time_ - 3.0 * h), g2 = strain_at(last_time_ - 2.0 * h),
+               g1 = strain_at(last_time_ - h);
+  const double d1 = std::abs(g2 - g3), d2 = std::abs(g1 - g2), d3 = std::abs(last_strain_ - g1);
+  if (d1 <= 0.0 || d2 <= 0.0) return false;  // no motion at all is the plain window test's case
+  // The decay must hold twice in a row: one slow half-window inside steady or intermittent
+  // flow (stick-slip near jamming) is not an approach to rest.
+  const double q = std::max(d2 / d1, d3 / d2);
   if (q > c_.saturation_ratio) return false;
-  // Not at the start of a new burst: the recent rate is at most the second half's mean.
-  if (recent_rate() > second / (0.5 * window_)) return false;
-  // If each half-window keeps gaining q times the previous one, the strain still to come
-  // is second q/(1 - q): the run is arrested when that is below rest_strain.
-  return second * q / (1.0 - q) < c_.rest_strain;
+  // Not at the start of a new burst: the recent rate is at most the last half's mean.
+  if (recent_rate() > d3 / h) return false;
+  // If each half-window keeps gaining at most q times the previous one, the strain still to
+  // come is below d3 q/(1 - q): the run is arrested when that is below rest_strain.
+  return d3 * q / (1.0 - q) < c_.rest_strain;
 }
 
 std::optional<FlowState> FlowStateDetector::arrested(double frictional_fraction) const {
   if (samples_.empty() || !have_initial_) return std::nullopt;
-  // Compare the current state with the newest sample at least one window old.
-  const auto& oldest = samples_.front();
-  if (last_time_ - oldest.first < window_) return std::nullopt;
-  const bool strain_saturated = std::abs(last_strain_ - oldest.second) < c_.rest_strain;
+  // Compare the current state with the state one window ago.
+  if (last_time_ - samples_.front().first < window_) return std::nullopt;
+  const bool strain_saturated = std::abs(last_strain_ - strain_at(last_time_ - window_)) < c_.rest_strain;
   // The rate must have collapsed: below a fraction of the initial rate, or so small that
   // it could not add rest_strain in a window anyway (so that a saturated run always ends).
   const double rate_limit = std::max(c_.rest_rate_fraction * initial_rate_, c_.rest_strain / window_);
   const bool rate_collapsed = recent_rate() < rate_limit;
   if (!(strain_saturated && rate_collapsed) && !strain_saturating()) return std::nullopt;
+  // Without attraction there is no yield stress: any arrest is jamming.
+  if (!c_.attraction) return FlowState::shear_jammed;
   if (std::abs(stress_) >= c_.jam_stress && frictional_fraction >= c_.frictional_network_fraction)
     return FlowState::shear_jammed;
   return FlowState::unyielded;

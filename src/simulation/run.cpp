@@ -138,6 +138,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   c.jam_stress = scene_.state.jam_stress;
   c.saturation_ratio = scene_.state.saturation_ratio;
   c.min_rest_time = scene_.state.min_rest_time;
+  c.attraction = scene_.attraction.contact_force > 0.0;
   detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
 }
 

@@ -39,21 +39,22 @@ TEST(FlowState, DecayingRateIsArrestedOnceTheWindowHasPassed) {
   EXPECT_EQ(*v, FlowState::unyielded);  // low stress
 }
 
-// Strain saturating exponentially, gamma = A (1 - exp(-t/tau)) with tau = window/5: over the
-// window it still gains more than rest_strain (no apparent-viscosity verdict), but its halves
-// decay by exp(-2.5) and the extrapolated strain to come, A e^{-t/tau}, is tiny.
+// Strain saturating exponentially, gamma = A (1 - exp(-t/tau)) with tau = window/3: over the
+// window it still gains more than rest_strain (no apparent-viscosity verdict), but its
+// half-windows decay by exp(-1.5) twice in a row and the strain to come, A e^{-t/tau}, is small.
 TEST(FlowState, ExponentiallySaturatingStrainIsArrestedBeforeTheViscosityWindowWould) {
   FlowStateCriteria c = defaults();
   c.rest_time = 10.0;
-  const double sigma = 0.1, window = c.rest_time / sigma, tau = window / 5.0, A = 0.3;
+  const double sigma = 0.1, window = c.rest_time / sigma, tau = window / 3.0, A = 0.3;
   auto run_until = [&](FlowStateCriteria crit, double t_end) {
     FlowStateDetector d(crit, sigma);
     for (double t = 0; t <= t_end; t += 0.5) d.record(t, A * (1 - std::exp(-t / tau)), A / tau * std::exp(-t / tau));
     return d.arrested(0.0);
   };
-  // At 1.6 windows the last window gained A (e^{-3} - e^{-8}) = 0.015 > rest_strain: the window
-  // test alone has no verdict yet; the saturation test has one (halves 0.0137, 0.0011).
-  const double t = 1.6 * window;
+  // At 2 windows the last window gained A (e^{-3} - e^{-6}) = 0.014 > rest_strain: the window
+  // test alone has no verdict yet; the saturation test has one (half-windows 0.052, 0.0116,
+  // 0.0026: ratio 0.22 twice, strain to come 0.0007).
+  const double t = 2.0 * window;
   ASSERT_GT(A * (std::exp(-(t - window) / tau) - std::exp(-t / tau)), c.rest_strain);
   auto v = run_until(c, t);
   ASSERT_TRUE(v.has_value());
@@ -61,8 +62,48 @@ TEST(FlowState, ExponentiallySaturatingStrainIsArrestedBeforeTheViscosityWindowW
   FlowStateCriteria off = c;
   off.saturation_ratio = 0.0;
   EXPECT_FALSE(run_until(off, t).has_value());
-  // Not in the first 1.5 windows, however saturated the start looks.
-  EXPECT_FALSE(run_until(c, 1.4 * window).has_value());
+  // Not in the first 2 windows, however saturated the start looks.
+  EXPECT_FALSE(run_until(c, 1.95 * window).has_value());
+}
+
+// Intermittent flow near jamming (seen at phi = 0.58, F_A = 0, 3 sigma0): steady flow, then the
+// rate drops 3.5x for half a window. One decaying half-window is not an approach to rest:
+// with only the last two half-windows compared (ratio 0.29, strain to come 0.005 <
+// rest_strain) this was called arrested. A real decay that follows is still caught.
+TEST(FlowState, OneSlowHalfWindowInSteadyFlowIsNotAnArrest) {
+  const double sigma = 3.0, window = 50.0 / sigma, r0 = 0.005;
+  FlowStateDetector d(defaults(), sigma);
+  double strain = 0.0, t = 0.0;
+  const double dt = 0.05, slow_from = 5.0 * window;
+  bool called = false;
+  for (; t < slow_from + 0.5 * window; t += dt) {
+    const double r = t < slow_from ? r0 : r0 / 3.5;
+    strain += r * dt;
+    d.record(t, strain, r);
+    if (d.arrested(0.6)) called = true;
+  }
+  EXPECT_FALSE(called);
+  // Then the rate decays for good: an arrest within a few windows.
+  for (double t1 = t; t < t1 + 4.0 * window; t += dt) {
+    const double r = r0 / 3.5 * std::exp(-(t - t1) / (0.15 * window));
+    strain += r * dt;
+    d.record(t, strain, r);
+  }
+  ASSERT_TRUE(d.arrested(0.6).has_value());
+}
+
+// Without attraction there is no yield stress: an arrest at low stress is jamming.
+TEST(FlowState, ArrestWithoutAttractionIsShearJammed) {
+  FlowStateCriteria c = defaults();
+  c.attraction = false;
+  const double sigma = 3.0;  // below jam_stress
+  FlowStateDetector d(c, sigma);
+  for (double t = 0; t < 100; t += 0.05) d.record(t, 0.2 * (1 - std::exp(-t)), 0.2 * std::exp(-t));
+  ASSERT_TRUE(d.arrested(0.1).has_value());
+  EXPECT_EQ(*d.arrested(0.1), FlowState::shear_jammed);
+  FlowStateDetector e(defaults(), sigma);  // the same history with attraction: unyielded
+  for (double t = 0; t < 100; t += 0.05) e.record(t, 0.2 * (1 - std::exp(-t)), 0.2 * std::exp(-t));
+  EXPECT_EQ(*e.arrested(0.1), FlowState::unyielded);
 }
 
 // Andrade (power-law) creep gamma = B t^{1/3} never stops: its half-window gains approach

@@ -28,6 +28,9 @@ struct FlowStateCriteria {
   double frictional_network_fraction = 0.5;
   double saturation_ratio = 0.5;  ///< 0 disables the saturation test
   double min_rest_time = 10.0;    ///< floor of the window, in time units 6 pi eta0 a^2/F0
+  /// Whether the scene has an attraction: without one there is no yield stress, so an
+  /// arrest can only be jamming (docs/flow-states.md).
+  bool attraction = true;
 };
 
 class FlowStateDetector {
@@ -52,9 +55,9 @@ class FlowStateDetector {
   double first_time_ = 0.0;  ///< time of the first record (start of this run's history)
   double strain_at(double time) const;   ///< interpolated in the kept history
   double recent_rate() const;            ///< mean |rate| over the last window/20
-  bool strain_saturating() const;        ///< geometric decay over the last window
+  bool strain_saturating() const;        ///< geometric decay over the last 1.5 windows
   double window_ = 50.0;  ///< rest_time in time units: rest_time eta0/|sigma|
-  std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= rest_time/20
+  std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= window/20, 1.5 windows
 };
 
 }  // namespace jamflow::simulation
