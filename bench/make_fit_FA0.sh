@@ -1,0 +1,14 @@
+#!/bin/bash
+# Rebuilds bench/results/fit_FA0/ (table, fit.json, predictions) and figures/fit_FA0_flow_curves.png
+# from the finished F_A = 0 runs of flowcurve_phi056_FA0 (+ its high-stress points) and
+# flowcurve_FA0_phi054_058 (bench/results/fit_FA0.md). Usage: bench/make_fit_FA0.sh [JAMFLOW]
+set -e
+cd "$(dirname "$0")/.."
+J=${1:-build/src/cli/jamflow}
+R=runs
+OUT=bench/results/fit_FA0
+mkdir -p $OUT
+$J collect $R/flowcurve_FA0_phi054_058/phi0.54_stress{0.3,1,3,10,30,100} $R/flowcurve_phi056_FA0/stress{0.1,0.3,1,2,5} \
+  $R/flowcurve_phi056_FA0_high/stress{10,20,50,100} $R/flowcurve_FA0_phi054_058/phi0.58_stress{0.3,1,3} > $OUT/table.csv
+$J fit $OUT/table.csv --out $OUT
+/usr/bin/python3 tools/plot_flow_curves.py --table $OUT/table.csv --predictions $OUT/predictions.csv --out bench/results/figures/fit_FA0_flow_curves.png
