@@ -158,6 +158,8 @@ int main(int argc, char** argv) {
   fit_cmd->add_option("table", table, "table CSV (from jamflow collect)")->required();
   fit_cmd->add_option("--out", out_dir, "output folder")->capture_default_str();
   fit_cmd->add_flag("--free-n", fit_opts.free_n, "fit the Herschel-Bulkley exponent too");
+  fit_cmd->add_flag("--skip-ill-posed", fit_opts.skip_ill_posed_curves,
+                    "skip (and list in fit.json \"skipped\") Herschel-Bulkley curves that cannot be fitted");
 
   std::string fit_json, diagram_out = "diagram";
   double diagram_attraction = 0.3;

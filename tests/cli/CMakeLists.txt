@@ -8,3 +8,8 @@ add_test(NAME default_scene COMMAND $<TARGET_FILE:jamflow> run ${PROJECT_SOURCE_
          --out ${CMAKE_CURRENT_BINARY_DIR}/default_scene)
 set_tests_properties(default_scene PROPERTIES TIMEOUT 120 ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "unit"
                      PASS_REGULAR_EXPRESSION "flowing: stress 5 sigma0")
+
+# jamflow fit --skip-ill-posed on committed engine data (docs/model.md, fit rule 5).
+add_test(NAME cli_fit_skip_ill_posed COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fit_skip_ill_posed.py
+         $<TARGET_FILE:jamflow> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fit_skip)
+set_tests_properties(cli_fit_skip_ill_posed PROPERTIES TIMEOUT 120 LABELS "unit")
