@@ -88,7 +88,8 @@ void ResistanceSystem::configure_ksp() {
 bool ResistanceSystem::switch_to_fallback_pc() {
   // An incomplete factorisation can break down on an SPD matrix (non-positive pivot, or
   // an indefinite preconditioner): point-block Jacobi cannot, because the diagonal 6x6
-  // blocks of an SPD matrix are SPD. The switch is sticky for this system.
+  // blocks of an SPD matrix are SPD. The switch lasts until the next set_structure() call
+  // (a neighbour-list rebuild or a checkpoint), which tries the configured PC again.
   if (fallback_active_) return false;
   fallback_active_ = true;
   ++fallbacks_;
@@ -99,9 +100,9 @@ bool ResistanceSystem::switch_to_fallback_pc() {
   JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
   int rank = 0;
   MPI_Comm_rank(comm_, &rank);
-  if (rank == 0)
+  if (rank == 0 && fallbacks_ == 1)  // once per run: near jamming it can recur at every rebuild
     std::fprintf(stderr, "jamflow: warning: the preconditioner broke down (indefinite); continuing with "
-                         "point-block Jacobi (-pc_type pbjacobi) for this run\n");
+                         "point-block Jacobi (-pc_type pbjacobi) until the next neighbour-list rebuild\n");
   return true;
 }
 
@@ -215,7 +216,15 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   // A new structure call (a neighbour-list rebuild, a restart) starts a fresh factorisation
   // either way, so that a run restarted here refactors where the uninterrupted run does.
   pc_age_ = pc_lag_;
-  if (all_same) return false;
+  // After a breakdown fallback, try the configured preconditioner again: a breakdown near
+  // jamming is a property of that configuration, not of the run. (A run restarted from a
+  // checkpoint, which also starts here, then uses the same preconditioner as the original.)
+  const bool retry_configured_pc = fallback_active_;
+  fallback_active_ = false;
+  if (all_same) {
+    if (retry_configured_pc) configure_ksp();
+    return false;
+  }
 
   const bool sizes_changed = n_local_blocks != n_local_blocks_ || n_global != n_global_blocks_;
   n_local_blocks_ = n_local_blocks;

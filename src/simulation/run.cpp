@@ -496,6 +496,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   nlohmann::json t = {{"steps", timings_.steps},
                       {"cg_iterations", timings_.cg_iterations},
                       {"rebuilds", timings_.rebuilds},
+                      {"preconditioner_fallbacks", solver_->system().preconditioner_fallbacks()},
                       {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
                                    {"solve", timings_.solve}, {"stress", timings_.stress},
                                    {"pairs", timings_.pairs}, {"rebuild", timings_.rebuild},

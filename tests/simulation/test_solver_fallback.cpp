@@ -1,13 +1,14 @@
 // A preconditioner that breaks down on a real sheared configuration must not stop the run:
 // ICC(1) without a shift meets an indefinite pivot on this N = 500 scene within ~80 steps
 // (KSP_DIVERGED_INDEFINITE_PC, seen in practice); the solver redoes the solve with
-// point-block Jacobi and the run finishes with the imposed stress reproduced.
+// point-block Jacobi until the next neighbour-list rebuild and the run finishes.
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <petscsys.h>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "jamflow/config/scene.hpp"
 #include "jamflow/simulation/run.hpp"
@@ -38,5 +39,13 @@ checkpoint_interval = 0
   EXPECT_EQ(simulation::run_scene(MPI_COMM_WORLD, scene, o), simulation::kFinished);
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  if (rank == 0) EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  if (rank == 0) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+    // The breakdown did happen (this test is about it), and the fallback is not sticky: the
+    // neighbour-list rebuilds of the run try ICC(1) again, which breaks down again here.
+    std::ifstream in(dir + "/timings.json");
+    const auto t = nlohmann::json::parse(in);
+    EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 1);
+    if (t.at("rebuilds").get<int>() > 1) EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 2);
+  }
 }
