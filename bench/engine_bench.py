@@ -59,6 +59,12 @@ def read_run(out):
     return t, rows
 
 
+def binary_version(out):
+    """The version string a run reports in its summary.json (git describe at build time)."""
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f).get("version", "unknown")
+
+
 def loop_seconds(timings):
     """Seconds of the step loop: timings.json total without output and start-up."""
     s = timings["seconds"]
@@ -119,7 +125,8 @@ def steps(args):
     write(args.out, "engine_steps" + args.tag, header, table, commands,
           f"phi = 0.56, F_A = 0, stress control, Heun, disp_max 1e-3, default CG rtol (1e-6), from the generated "
           f"configuration (seed 1), strain {args.strain}. Per-step times exclude output evaluations; the "
-          f"first strain units after start-up are not steady state, so steps/strain is indicative.")
+          f"first strain units after start-up are not steady state, so steps/strain is indicative. "
+          f"Binary version {binary_version(out)}.")
 
 
 def parse_variant(text):
@@ -178,8 +185,9 @@ def variants(args):
         table.append([name, n, stress, ranks, steps_, f"{cg:.1f}", f"{best:.2f}", f"{max(times) / best:.2f}",
                       f"{one / best:.2f}", f"{best / first:.2f}"])
     variants_text = "; ".join(f"{name}: {', '.join(sets) or 'scene defaults'}" for name, sets in chosen)
+    version = binary_version(os.path.join(args.work, f"variant_{chosen[0][0]}_np{args.ranks[0]}"))
     write(args.out, "engine_variants" + args.tag, header, table, commands,
-          f"phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from the generated "
+          f"Binary version {version}. phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from the generated "
           f"configuration (seed 1). Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
           f"(spread = max/min); ms per step of the step loop (no output, no start-up). speedup_vs_1_rank: the "
           f"variant's 1-rank best over this row's best (for the co-run row: one copy alone over one of two "
