@@ -7,8 +7,16 @@ cd "$(dirname "$0")/.."
 J=${1:-build/src/cli/jamflow}
 R=runs
 OUT=bench/results/fit_FA0
-mkdir -p $OUT
+mkdir -p $OUT $OUT/with_FA0.3
 $J collect $R/flowcurve_FA0_phi054_058/phi0.54_stress{0.3,1,3,10,30,100} $R/flowcurve_phi056_FA0/stress{0.1,0.3,1,2,5} \
   $R/flowcurve_phi056_FA0_high/stress{10,20,50,100} $R/flowcurve_FA0_phi054_058/phi0.58_stress{0.3,1,3} > $OUT/table.csv
 $J fit $OUT/table.csv --out $OUT
+# With the F_A = 0.3 curve at phi 0.56 (its 0.15 and 0.2 sigma0 points continue from 0.1 sigma0):
+# the Herschel-Bulkley fit of that curve on top of the same frictional fit.
+$J collect $R/flowcurve_FA0_phi054_058/phi0.54_stress{0.3,1,3,10,30,100} $R/flowcurve_phi056_FA0/stress{0.1,0.3,1,2,5} \
+  $R/flowcurve_phi056_FA0_high/stress{10,20,50,100} $R/flowcurve_FA0_phi054_058/phi0.58_stress{0.3,1,3} \
+  $R/flowcurve_phi056_FA0.3/stress{0.02,0.1,0.3,1,3} $R/flowcurve_phi056_FA0.3_extra/stress{0.15,0.2} > $OUT/with_FA0.3/table.csv
+$J fit $OUT/with_FA0.3/table.csv --out $OUT/with_FA0.3
+/usr/bin/python3 tools/plot_flow_curves.py --table $OUT/with_FA0.3/table.csv --predictions $OUT/with_FA0.3/predictions.csv \
+  --phi 0.56 --out bench/results/figures/fit_phi056_FA0_FA0.3.png
 /usr/bin/python3 tools/plot_flow_curves.py --table $OUT/table.csv --predictions $OUT/predictions.csv --out bench/results/figures/fit_FA0_flow_curves.png
