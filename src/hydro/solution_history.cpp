@@ -11,14 +11,15 @@
 namespace jamflow::hydro {
 namespace {
 
-// Local parts of the dot products x_i . y for every i, appended to `out` (summed over ranks by
-// the caller with one reduction).
-void local_dots(const std::vector<Vec>& xs, Vec y, std::vector<double>& out) {
+// Local parts of the dot products x_i . y for the first `count` vectors, appended to `out`
+// (summed over ranks by the caller with one reduction).
+void local_dots(const std::vector<Vec>& xs, std::size_t count, Vec y, std::vector<double>& out) {
   PetscInt n = 0;
   const PetscScalar* ya = nullptr;
   JF_PETSC(VecGetLocalSize(y, &n));
   JF_PETSC(VecGetArrayRead(y, &ya));
-  for (Vec x : xs) {
+  for (std::size_t i = 0; i < count; ++i) {
+    Vec x = xs[i];
     const PetscScalar* xa = nullptr;
     JF_PETSC(VecGetArrayRead(x, &xa));
     double s = 0.0;
@@ -81,14 +82,22 @@ std::vector<double> solve_semidefinite(std::vector<double> G, std::vector<double
 
 SolutionHistory::~SolutionHistory() { clear_noexcept(); }
 
+void SolutionHistory::destroy_all(bool check) {
+  for (auto& [slot, entries] : slots_)
+    for (auto& e : entries)
+      for (Vec* v : {&e.x, &e.Rx}) {
+        const PetscErrorCode ierr = VecDestroy(v);
+        if (check) JF_PETSC(ierr);
+      }
+  slots_.clear();
+}
+
 void SolutionHistory::clear_noexcept() noexcept {
   // PETSc error codes are ignored: this runs in destructors.
-  for (auto& [slot, entries] : slots_)
-    for (auto& e : entries) {
-      VecDestroy(&e.x);
-      VecDestroy(&e.Rx);
-    }
-  slots_.clear();
+  try {
+    destroy_all(false);
+  } catch (...) {
+  }
 }
 
 void SolutionHistory::set_depth(int depth) {
@@ -97,14 +106,7 @@ void SolutionHistory::set_depth(int depth) {
   depth_ = depth;
 }
 
-void SolutionHistory::clear() {
-  for (auto& [slot, entries] : slots_)
-    for (auto& e : entries) {
-      JF_PETSC(VecDestroy(&e.x));
-      JF_PETSC(VecDestroy(&e.Rx));
-    }
-  slots_.clear();
-}
+void SolutionHistory::clear() { destroy_all(true); }
 
 bool SolutionHistory::form_guess(Mat R, int slot, Vec b, Vec x) {
   auto it = slots_.find(slot);
@@ -117,26 +119,21 @@ bool SolutionHistory::form_guess(Mat R, int slot, Vec b, Vec x) {
     JF_PETSC(VecCopy(entries.front().x, x));
     return true;
   }
-  std::vector<Entry*> basis;
-  for (auto& e : entries) basis.push_back(&e);
   std::vector<Vec> xs;
-  for (Entry* e : basis) {
-    if (e->version != matrix_version_) {
-      if (e->Rx == nullptr) JF_PETSC(VecDuplicate(e->x, &e->Rx));
-      JF_PETSC(MatMult(R, e->x, e->Rx));
-      e->version = matrix_version_;
+  for (auto& e : entries) {
+    if (e.version != matrix_version_) {
+      if (e.Rx == nullptr) JF_PETSC(VecDuplicate(e.x, &e.Rx));
+      JF_PETSC(MatMult(R, e.x, e.Rx));
+      e.version = matrix_version_;
     }
-    xs.push_back(e->x);
+    xs.push_back(e.x);
   }
   // One reduction: the upper triangle of G = X^T R X (row by row) and X^T b.
   const std::size_t m = xs.size();
   std::vector<double> dots;
   dots.reserve(m * (m + 1) / 2 + m);
-  for (std::size_t j = 0; j < m; ++j) {
-    std::vector<Vec> upto(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(j + 1));
-    local_dots(upto, basis[j]->Rx, dots);  // x_i . R x_j, i <= j
-  }
-  local_dots(xs, b, dots);
+  for (std::size_t j = 0; j < m; ++j) local_dots(xs, j + 1, entries[j].Rx, dots);  // x_i . R x_j, i <= j
+  local_dots(xs, m, b, dots);
   MPI_Comm comm = MPI_COMM_NULL;
   JF_PETSC(PetscObjectGetComm(reinterpret_cast<PetscObject>(x), &comm));
   std::vector<double> sums(dots.size());

@@ -58,7 +58,6 @@ struct Timings {
   }
 };
 
-
 class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)

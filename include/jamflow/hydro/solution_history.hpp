@@ -46,6 +46,7 @@ class SolutionHistory {
     Vec Rx = nullptr;  // R x for the matrix version `version`
     long version = -1;
   };
+  void destroy_all(bool check);  // check: throw on a PETSc error
   int depth_;
   long matrix_version_ = 0;
   std::map<int, std::vector<Entry>> slots_;  // newest last
