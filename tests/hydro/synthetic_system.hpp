@@ -16,6 +16,28 @@
 
 namespace jamflow::hydro::testing {
 
+inline int comm_rank() {
+  int r = 0;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
+  return r;
+}
+inline int comm_size() {
+  int s = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &s);
+  return s;
+}
+
+// ||x - ref|| / ||ref|| over the distributed vectors whose local parts are given (collective).
+inline double global_relative_difference(const std::vector<double>& x, const std::vector<double>& ref) {
+  double local[2] = {0.0, 0.0}, total[2] = {0.0, 0.0};
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    local[0] += (x[k] - ref[k]) * (x[k] - ref[k]);
+    local[1] += ref[k] * ref[k];
+  }
+  MPI_Allreduce(local, total, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  return std::sqrt(total[0] / total[1]);
+}
+
 // Small deterministic generator (64-bit LCG, Knuth's constants) so the system is reproducible.
 class Lcg {
  public:

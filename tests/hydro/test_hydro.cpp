@@ -21,16 +21,8 @@ using testing::make_synthetic;
 using testing::owned_range;
 using testing::SyntheticSystem;
 
-int comm_rank() {
-  int r = 0;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
-  return r;
-}
-int comm_size() {
-  int s = 1;
-  MPI_Comm_size(PETSC_COMM_WORLD, &s);
-  return s;
-}
+using testing::comm_rank;
+using testing::comm_size;
 
 // Deterministic right-hand side, a function of the global dof index only.
 std::vector<double> local_rhs(const SyntheticSystem& sys, double phase = 0.0) {
@@ -363,18 +355,12 @@ TEST(ResistanceSystem, NearSingularStiffSystemConvergesWithDefaultPc) {
   std::vector<double> x(b.size()), r(b.size());
   const SolveStats stats = rs.solve(b.data(), x.data(), 0);
   rs.multiply(x.data(), r.data());
-  double rr = 0, bb = 0;
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    rr += (b[k] - r[k]) * (b[k] - r[k]);
-    bb += b[k] * b[k];
-  }
-  double sums[2] = {rr, bb}, total[2];
-  MPI_Allreduce(sums, total, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
+  const double residual = testing::global_relative_difference(r, b);  // ||b - R x|| / ||b||
   if (comm_rank() == 0)
     std::printf("[ stiff    ] d=1e-8, 30 pairs x1000, %d ranks: %d iterations, true relative residual %.2e, %.1f ms\n",
-                comm_size(), int(stats.iterations), std::sqrt(total[0] / total[1]), 1e3 * stats.seconds);
+                comm_size(), int(stats.iterations), residual, 1e3 * stats.seconds);
   EXPECT_GT(stats.reason, 0);
-  EXPECT_LT(std::sqrt(total[0] / total[1]), 1e-7);
+  EXPECT_LT(residual, 1e-7);
 }
 
 TEST(ResistanceSystem, BadInputIsRejected) {

@@ -20,11 +20,7 @@ using testing::assemble;
 using testing::make_synthetic;
 using testing::owned_range;
 
-int comm_rank() {
-  int r = 0;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &r);
-  return r;
-}
+using testing::comm_rank;
 
 // A distributed Vec with the matrix's layout holding `local`.
 Vec make_vec(Mat R, const std::vector<double>& local) {
@@ -228,14 +224,7 @@ TEST(ResistanceSystem, ProjectedGuessSolvesToTheSameTolerance) {
     std::vector<double> x_plain(b.size()), x_proj(b.size());
     its_plain += static_cast<int>(plain.solve(b.data(), x_plain.data(), 0).iterations);
     its_projected += static_cast<int>(projected.solve(b.data(), x_proj.data(), 0).iterations);
-    double num = 0, den = 0;
-    for (std::size_t i = 0; i < b.size(); ++i) {
-      num += (x_plain[i] - x_proj[i]) * (x_plain[i] - x_proj[i]);
-      den += x_plain[i] * x_plain[i];
-    }
-    double g[2] = {num, den}, s[2];
-    MPI_Allreduce(g, s, 2, MPI_DOUBLE, MPI_SUM, PETSC_COMM_WORLD);
-    EXPECT_LT(std::sqrt(s[0] / s[1]), 1e-7) << "solve " << k;
+    EXPECT_LT(testing::global_relative_difference(x_proj, x_plain), 1e-7) << "solve " << k;
   }
   if (comm_rank() == 0) std::printf("[ its      ] depth 1: %d, depth 3: %d\n", its_plain, its_projected);
   EXPECT_LT(its_projected, its_plain);  // right-hand sides on a smooth path: extrapolation helps
