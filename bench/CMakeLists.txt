@@ -67,3 +67,17 @@ if(JAMFLOW_BUILD_TESTS)
   add_test(NAME engine_bench_selftest COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/engine_bench.py --self-test)
   set_tests_properties(engine_bench_selftest PROPERTIES LABELS unit TIMEOUT 30)
 endif()
+
+# ---- solver-partition study (issue 4): CG iterations of 2-block Jacobi for several partitions ----
+add_executable(jamflow_partition_study partition_study.cpp)
+target_link_libraries(jamflow_partition_study PRIVATE jamflow::hydro jamflow::pairs jamflow::particles
+                      jamflow::parallel ${bench_domain_lib} CLI11::CLI11 METIS::METIS PkgConfig::PETSC MPI::MPI_CXX)
+target_compile_options(jamflow_partition_study PRIVATE -Wall -Wextra -Wpedantic)
+if(JAMFLOW_BUILD_TESTS)
+  # Smoke run on the committed N = 500 sheared state: the program must assemble, partition and
+  # print its table (the one-block reference row); the study itself is run by hand (partition_study.md).
+  add_test(NAME partition_study_smoke
+           COMMAND jamflow_partition_study --config ${PROJECT_SOURCE_DIR}/bench/testdata/states/N500_s1/final_configuration.dat)
+  set_tests_properties(partition_study_smoke PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${bench_env}"
+                       PASS_REGULAR_EXPRESSION "\\| one-block \\| 500 / 0 \\|")
+endif()

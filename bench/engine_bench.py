@@ -138,6 +138,16 @@ def parse_variant(text):
 def variants(args):
     chosen = [parse_variant(v) for v in args.variant] or [("defaults", [])]
     n, stress = args.n[0], args.stress[0]
+    source = os.path.abspath(getattr(args, "from")) if getattr(args, "from") else None
+    if source:  # a steady state: the final configuration of a finished run, its kn fixed
+        base, kn = from_sets(source, stress, args.strain)
+        with open(os.path.join(source, "summary.json")) as f:
+            n = json.load(f)["scene"]["particles"]["count"]
+        start = f"the final configuration of {source} (kn fixed at its final {kn:.4g})"
+    else:
+        base = steps_sets(n, stress, args.strain)
+        start = "the generated configuration (seed 1)"
+    base += args.set
     per_step = {}  # (variant, ranks) -> [ms per step of each repetition]
     info, commands = {}, []
 
@@ -153,15 +163,14 @@ def variants(args):
         for name, sets in chosen:
             for ranks in args.ranks:
                 out = os.path.join(args.work, f"variant_{name}_np{ranks}")
-                _, _, cmd = run(args.jamflow, ranks, out, steps_sets(n, stress, args.strain) + sets)
+                _, _, cmd = run(args.jamflow, ranks, out, base + sets)
                 record((name, str(ranks)), out, cmd)
         if args.corun:  # two pinned 1-rank copies of the first variant at once
             name, sets = chosen[0]
             procs = []
             for core in (0, 1):
                 out = os.path.join(args.work, f"corun_core{core}")
-                p, cmd = run(args.jamflow, 1, out, steps_sets(n, stress, args.strain) + sets,
-                             prefix=["taskset", "-c", str(core)], wait=False)
+                p, cmd = run(args.jamflow, 1, out, base + sets, prefix=["taskset", "-c", str(core)], wait=False)
                 procs.append((p, out, cmd))
             copies = []
             for p, out, cmd in procs:
@@ -187,8 +196,8 @@ def variants(args):
     variants_text = "; ".join(f"{name}: {', '.join(sets) or 'scene defaults'}" for name, sets in chosen)
     version = binary_version(os.path.join(args.work, f"variant_{chosen[0][0]}_np{args.ranks[0]}"))
     write(args.out, "engine_variants" + args.tag, header, table, commands,
-          f"Binary version {version}. phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from the generated "
-          f"configuration (seed 1). Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
+          f"Binary version {version}. phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from "
+          f"{start}; overrides for all: {args.set or 'none'}. Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
           f"(spread = max/min); ms per step of the step loop (no output, no start-up). speedup_vs_1_rank: the "
           f"variant's 1-rank best over this row's best (for the co-run row: one copy alone over one of two "
           f"copies together, the mean of the two copies, i.e. below 1 when the copies slow each other down).")
@@ -240,14 +249,21 @@ VARIANTS = [("reference (disp_max 2.5e-4, rtol 1e-10)", ["integrator.disp_max=2.
             ("Euler, disp_max 5e-4", ["integrator.method=\"euler\"", "integrator.disp_max=5e-4"])]
 
 
-def local(args):
-    source = os.path.abspath(getattr(args, "from"))
+def from_sets(source, stress, strain):
+    """Scene overrides that start from a finished run's final (steady) configuration with its
+    final kn held fixed, for `strain`: (sets, kn)."""
     with open(os.path.join(source, "summary.json")) as f:
         kn = json.load(f)["kn_final"]
     config = os.path.join(source, "final_configuration.dat")
-    base = [f"shear.stress={args.stress[0]}", f"shear.strain={args.strain}",
-            f"output.data_interval={args.strain / 4}", "output.checkpoint_interval=0",
-            f"particles.configuration=\"{config}\"", "contact.stiffness=\"fixed\"", f"contact.kn={kn!r}"] + args.set
+    return [f"shear.stress={stress}", f"shear.strain={strain}", f"output.data_interval={strain / 4}",
+            "output.checkpoint_interval=0", f"particles.configuration=\"{config}\"", "contact.stiffness=\"fixed\"",
+            f"contact.kn={kn!r}"], kn
+
+
+def local(args):
+    source = os.path.abspath(getattr(args, "from"))
+    base, kn = from_sets(source, args.stress[0], args.strain)
+    base += args.set
     header = ["N", "variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff", "max_dx"]
     table, commands, ref, ref_out = [], [], None, None
     n = None
@@ -331,7 +347,8 @@ if __name__ == "__main__":
     p.add_argument("what", choices=["steps", "error", "local", "variants"])
     p.add_argument("--petsc", default="", help="`steps`: PETSc options for every run, e.g. '-pc_type pbjacobi'")
     p.add_argument("--tag", default="", help="`steps`: suffix of the result files (engine_steps<TAG>)")
-    p.add_argument("--from", help="`local`: a finished run whose final configuration starts the window")
+    p.add_argument("--from", help="`local`, `variants`: a finished run whose final configuration (steady state) "
+                                  "starts the window, with its final kn fixed")
     p.add_argument("--set", action="append", default=[], help="`steps`, `local`: extra scene override k=v")
     p.add_argument("--variant", action="append", default=[], help="`variants`: NAME=k=v,k=v (scene overrides)")
     p.add_argument("--repeats", type=int, default=3, help="`variants`: interleaved repetitions")

@@ -410,6 +410,7 @@ std::vector<Field> make_fields() {
       .integer("ksp_max_it", &S::Solver::ksp_max_it, "[1, 2147483647]")
       .integer("guess_depth", &S::Solver::guess_depth, "[1, 8]")
       .integer("pc_lag", &S::Solver::pc_lag, "[1, 1000]")
+      .real("overlap", &S::Solver::overlap, "[0, 4]")
       .text("petsc_options", &S::Solver::petsc_options, "any string");
   return f;
 }

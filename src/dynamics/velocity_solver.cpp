@@ -1,5 +1,6 @@
 #include "jamflow/dynamics/velocity_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -44,6 +45,22 @@ bool all_zero(MPI_Comm comm, const std::vector<double>& v) {
   return global != 0;
 }
 
+// The ghosts within `width` (Chebyshev distance in the y-z plane) of a column this rank owns:
+// the overlap of this rank's preconditioner block. Pairs cut by the decomposition that are
+// close to contact have both particles near the boundary, so a thin layer holds most of the
+// strong couplings that block Jacobi would drop (bench/results/partition_study.md).
+std::vector<PetscInt> overlap_blocks(const Domain& d, const ParticleStore& s, double width) {
+  std::vector<PetscInt> out;
+  if (width <= 0.0) return out;
+  const int rank = d.decomposition().rank();
+  std::vector<int> near;
+  for (std::size_t i = s.n_owned; i < s.size(); ++i) {
+    d.decomposition().ranks_near(s.position[i], width, near);
+    if (std::binary_search(near.begin(), near.end(), rank)) out.push_back(static_cast<PetscInt>(d.block_index()[i]));
+  }
+  return out;  // ResistanceSystem sorts and removes the images of one particle
+}
+
 }  // namespace
 
 VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const SolverSettings& settings)
@@ -52,11 +69,13 @@ VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const S
   system_.set_max_iterations(settings.max_iterations);
   system_.set_guess_depth(settings.guess_depth);
   system_.set_preconditioner_lag(settings.preconditioner_lag);
+  overlap_width_ = settings.overlap_width;
 }
 
 void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix) {
   const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
-  system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols);
+  system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols,
+                        overlap_blocks(d, s, overlap_width_));
   assembler_.prepare(system_, s, d.pairs(), in_matrix, d.block_index());
   // The numbering changed with the rebuild: old solutions are no longer good guesses.
   system_.clear_warm_starts();

@@ -71,7 +71,15 @@ void ResistanceSystem::configure_ksp() {
   JF_PETSC(KSPSetTolerances(ksp_, rtol_, PETSC_DEFAULT, PETSC_DEFAULT, max_it_));
   PC pc = nullptr;
   JF_PETSC(KSPGetPC(ksp_, &pc));
-  JF_PETSC(PCSetType(pc, PCBJACOBI));
+  if (any_overlap_) {
+    // Basic (symmetric) additive Schwarz on the caller's overlapping blocks; PETSc's own
+    // overlap (-pc_asm_overlap) extends them by matrix-graph layers if asked for.
+    JF_PETSC(PCSetType(pc, PCASM));
+    JF_PETSC(PCASMSetType(pc, PC_ASM_BASIC));
+    JF_PETSC(PCASMSetOverlap(pc, 0));
+  } else {
+    JF_PETSC(PCSetType(pc, PCBJACOBI));
+  }
   JF_PETSC(KSPSetFromOptions(ksp_));
   // preonly (e.g. with a direct PC) supports no residual norm; keep the user's choice if given.
   KSPType type = nullptr;
@@ -82,7 +90,35 @@ void ResistanceSystem::configure_ksp() {
   if (std::strcmp(type, KSPPREONLY) == 0 && !norm_given) JF_PETSC(KSPSetNormType(ksp_, KSP_NORM_NONE));
   if (fallback_active_) JF_PETSC(PCSetType(pc, PCPBJACOBI));
   if (matrix_ != nullptr) JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  set_overlap_subdomain(pc);
   sub_pc_configured_ = false;
+}
+
+void ResistanceSystem::set_overlap_subdomain(PC pc) {
+  PCType type = nullptr;
+  JF_PETSC(PCGetType(pc, &type));
+  if (!any_overlap_ || matrix_ == nullptr || type == nullptr || std::strcmp(type, PCASM) != 0) return;
+  // This rank's block: its own rows and the overlap rows, as sorted scalar indices.
+  std::vector<PetscInt> blocks(overlap_);
+  for (PetscInt r = 0; r < n_local_blocks_; ++r) blocks.push_back(first_block_ + r);
+  std::sort(blocks.begin(), blocks.end());
+  IS is = nullptr;
+  JF_PETSC(ISCreateBlock(PETSC_COMM_SELF, kBlockSize, static_cast<PetscInt>(blocks.size()), blocks.data(),
+                         PETSC_COPY_VALUES, &is));
+  JF_PETSC(PCASMSetLocalSubdomains(pc, 1, &is, nullptr));
+  JF_PETSC(ISDestroy(&is));
+}
+
+std::vector<KSP> ResistanceSystem::sub_ksps() const {
+  PC pc = nullptr;
+  PCType type = nullptr;
+  JF_PETSC(KSPGetPC(ksp_, &pc));
+  JF_PETSC(PCGetType(pc, &type));
+  PetscInt n_sub = 0;
+  KSP* sub = nullptr;
+  if (type != nullptr && std::strcmp(type, PCBJACOBI) == 0) JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
+  else if (type != nullptr && std::strcmp(type, PCASM) == 0) JF_PETSC(PCASMGetSubKSP(pc, &n_sub, nullptr, &sub));
+  return std::vector<KSP>(sub, sub + n_sub);
 }
 
 bool ResistanceSystem::switch_to_fallback_pc() {
@@ -111,20 +147,13 @@ void ResistanceSystem::apply_default_sub_pc() {
   // (toolchain.md section 5: 15 iterations, insensitive to x1000 pairs), unless the user chose one.
   if (sub_pc_configured_) return;
   JF_PETSC(KSPSetUp(ksp_));
-  PC pc = nullptr;
-  JF_PETSC(KSPGetPC(ksp_, &pc));
-  PCType type = nullptr;
-  JF_PETSC(PCGetType(pc, &type));
   PetscBool sub_given = PETSC_FALSE;
   JF_PETSC(PetscOptionsHasName(nullptr, prefix_.empty() ? nullptr : prefix_.c_str(), "-sub_pc_type",
                                &sub_given));
-  if (type != nullptr && std::strcmp(type, PCBJACOBI) == 0 && !sub_given) {
-    PetscInt n_sub = 0;
-    KSP* sub = nullptr;
-    JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
-    for (PetscInt k = 0; k < n_sub; ++k) {
+  if (!sub_given) {
+    for (KSP sub : sub_ksps()) {  // bjacobi's or asm's blocks
       PC sub_pc = nullptr;
-      JF_PETSC(KSPGetPC(sub[k], &sub_pc));
+      JF_PETSC(KSPGetPC(sub, &sub_pc));
       JF_PETSC(PCSetType(sub_pc, PCICC));
       // Incomplete Cholesky of a block (non-M-)matrix can meet a non-positive pivot; the
       // positive-definite shift keeps the preconditioner SPD (seen with ICC(1) on sheared
@@ -171,7 +200,8 @@ void ResistanceSystem::set_max_iterations(PetscInt max_it) {
 }
 
 bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_global_block,
-                                     const std::vector<std::vector<PetscInt>>& columns_per_local_row) {
+                                     const std::vector<std::vector<PetscInt>>& columns_per_local_row,
+                                     const std::vector<PetscInt>& overlap_blocks) {
   if (n_local_blocks < 0 || static_cast<std::size_t>(n_local_blocks) != columns_per_local_row.size()) {
     throw std::invalid_argument("ResistanceSystem::set_structure: n_local_blocks (" +
                                 std::to_string(n_local_blocks) +
@@ -209,8 +239,21 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
                                 (bad_row >= 0 ? " (rank " + std::to_string(rank) + ", local row " +
                                                     std::to_string(bad_row) + ")" : std::string()));
   }
+  std::vector<PetscInt> overlap(overlap_blocks);
+  std::sort(overlap.begin(), overlap.end());
+  overlap.erase(std::unique(overlap.begin(), overlap.end()), overlap.end());
+  int bad_overlap = 0;
+  for (PetscInt b : overlap)
+    if (b < 0 || b >= n_global || (b >= first_global_block && b < first_global_block + n_local_blocks)) bad_overlap = 1;
+  int any_bad_overlap = 0, local_overlap = overlap.empty() ? 0 : 1, global_overlap = 0;
+  MPI_Allreduce(&bad_overlap, &any_bad_overlap, 1, MPI_INT, MPI_MAX, comm_);
+  MPI_Allreduce(&local_overlap, &global_overlap, 1, MPI_INT, MPI_MAX, comm_);
+  if (any_bad_overlap) {
+    throw std::invalid_argument("ResistanceSystem::set_structure: overlap blocks must lie in [0, " +
+                                std::to_string(n_global) + ") and be owned by other ranks");
+  }
   int same = (matrix_ != nullptr && n_local_blocks == n_local_blocks_ &&
-              first_global_block == first_block_ && columns == structure_) ? 1 : 0;
+              first_global_block == first_block_ && columns == structure_ && overlap == overlap_) ? 1 : 0;
   int all_same = 0;
   MPI_Allreduce(&same, &all_same, 1, MPI_INT, MPI_MIN, comm_);
   // A new structure call (a neighbour-list rebuild, a restart) starts a fresh factorisation
@@ -231,6 +274,8 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   n_global_blocks_ = n_global;
   first_block_ = first_global_block;
   structure_ = std::move(columns);
+  overlap_ = std::move(overlap);
+  any_overlap_ = global_overlap != 0;
   row_offset_.assign(1, 0);
   for (const auto& c : structure_) row_offset_.push_back(row_offset_.back() + c.size());
   if (sizes_changed) clear_warm_starts();
@@ -704,20 +749,15 @@ std::string ResistanceSystem::matrix_type() const {
 
 std::string ResistanceSystem::pc_description() const {
   std::string description = pc_type();
-  PC pc = nullptr;
-  JF_PETSC(KSPGetPC(ksp_, &pc));
-  if (description == PCBJACOBI && sub_pc_configured_) {
-    PetscInt n_sub = 0;
-    KSP* sub = nullptr;
-    JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
-    if (n_sub > 0) {
-      PC sub_pc = nullptr;
-      PCType sub_type = nullptr;
-      JF_PETSC(KSPGetPC(sub[0], &sub_pc));
-      JF_PETSC(PCGetType(sub_pc, &sub_type));
-      description += std::string(" (sub ") + (sub_type ? sub_type : "unknown") + ")";
-    }
+  const auto sub = sub_pc_configured_ ? sub_ksps() : std::vector<KSP>{};
+  if (!sub.empty()) {
+    PC sub_pc = nullptr;
+    PCType sub_type = nullptr;
+    JF_PETSC(KSPGetPC(sub[0], &sub_pc));
+    JF_PETSC(PCGetType(sub_pc, &sub_type));
+    description += std::string(" (sub ") + (sub_type ? sub_type : "unknown") + ")";
   }
+  if (description.rfind(PCASM, 0) == 0 && any_overlap_) description += ", overlap blocks " + std::to_string(overlap_.size());
   return description;
 }
 

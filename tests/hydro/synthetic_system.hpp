@@ -146,7 +146,9 @@ inline std::pair<PetscInt, PetscInt> owned_range(PetscInt n, int rank, int size)
 
 // Structure + assembly; each rank adds, for the rows it owns, first the drag, then the pair
 // blocks in pair order: per entry the same additions in the same order on any rank count.
-inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm, bool set_structure = true) {
+// `overlap`: the off-rank blocks of this rank's preconditioner block (set_structure).
+inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm, bool set_structure = true,
+                     const std::vector<PetscInt>& overlap = {}) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
@@ -154,7 +156,7 @@ inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm 
   if (set_structure) {
     auto all = sys.columns();
     std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
-    rs.set_structure(hi - lo, lo, mine);
+    rs.set_structure(hi - lo, lo, mine, overlap);
   }
   auto owned = [lo = lo, hi = hi](PetscInt b) { return b >= lo && b < hi; };
   rs.begin_assembly();

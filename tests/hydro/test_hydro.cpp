@@ -363,6 +363,47 @@ TEST(ResistanceSystem, NearSingularStiffSystemConvergesWithDefaultPc) {
   EXPECT_LT(residual, 1e-7);
 }
 
+// The off-rank blocks coupled to this rank's rows by a pair: one layer of overlap.
+std::vector<PetscInt> coupled_off_rank_blocks(const SyntheticSystem& sys) {
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  auto owned = [lo = lo, hi = hi](PetscInt b) { return b >= lo && b < hi; };
+  std::vector<PetscInt> out;
+  for (const auto& p : sys.pairs) {
+    if (owned(p.i) && !owned(p.j)) out.push_back(p.j);
+    if (owned(p.j) && !owned(p.i)) out.push_back(p.i);
+  }
+  return out;  // duplicates are allowed
+}
+
+TEST(ResistanceSystem, OverlapGivesAdditiveSchwarzWithTheDenseSolution) {
+  // Stiff pairs (x1000) make the couplings that block Jacobi cuts matter.
+  const auto sys = make_synthetic(120, 1e-3, 2, 20);
+  const auto b = local_rhs(sys);
+  auto solve_with = [&](const std::vector<PetscInt>& overlap, std::string& pc) {
+    ResistanceSystem rs(PETSC_COMM_WORLD);
+    rs.set_rtol(1e-12);
+    assemble(rs, sys, PETSC_COMM_WORLD, true, overlap);
+    std::vector<double> x(b.size());
+    const SolveStats st = rs.solve(b.data(), x.data(), 0);
+    EXPECT_GT(st.reason, 0);
+    pc = rs.pc_description();
+    if (comm_rank() == 0) std::printf("[ overlap  ] %d ranks, %s: %d iterations\n", comm_size(), pc.c_str(), int(st.iterations));
+    return x;
+  };
+  std::string pc_plain, pc_overlap;
+  const auto x_plain = solve_with({}, pc_plain);
+  const auto x_overlap = solve_with(coupled_off_rank_blocks(sys), pc_overlap);
+  EXPECT_EQ(pc_plain.rfind("bjacobi (sub icc)", 0), 0u) << pc_plain;
+  if (comm_size() > 1) EXPECT_EQ(pc_overlap.rfind("asm (sub icc)", 0), 0u) << pc_overlap;
+  else EXPECT_EQ(pc_overlap, pc_plain);  // one rank: nothing is off-rank, block Jacobi stays
+  const auto b_all = gather_vector(b), x_all = gather_vector(x_overlap), x_plain_all = gather_vector(x_plain);
+  if (comm_rank() == 0) {
+    const auto x_ref = dense_cholesky_solve(dense_reference(sys), b_all);
+    EXPECT_LT(relative_difference(x_all, x_ref), 1e-7);
+    EXPECT_LT(relative_difference(x_plain_all, x_ref), 1e-7);
+  }
+}
+
 TEST(ResistanceSystem, BadInputIsRejected) {
   ResistanceSystem rs(PETSC_COMM_WORLD);
   EXPECT_THROW(rs.set_rtol(0.0), std::invalid_argument);
@@ -375,6 +416,10 @@ TEST(ResistanceSystem, BadInputIsRejected) {
   // Wrong first block.
   for (PetscInt r = 0; r < hi - lo; ++r) cols[r] = {lo + r};
   EXPECT_THROW(rs.set_structure(hi - lo, lo + 1, cols), std::invalid_argument);
+  // An overlap block that this rank owns, or outside the matrix.
+  if (hi > lo) EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {lo}), std::invalid_argument);
+  else EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {-1}), std::invalid_argument);
+  EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {10}), std::invalid_argument);
 }
 
 }  // namespace

@@ -143,9 +143,10 @@ struct Scene {
     double ksp_rtol = 1e-6;          ///< bench/results/speed_vs_local_error_N500.md
     int ksp_max_it = 10000;
     int guess_depth = 3;             ///< solutions per slot in the initial-guess projection (docs/solver.md)
-    int pc_lag = 4;                  ///< predictor assemblies per preconditioner factorisation (docs/solver.md)
+    int pc_lag = 2;                  ///< predictor assemblies per preconditioner factorisation (docs/solver.md)
+    double overlap = 0.0;            ///< a; ghost layer in each rank's preconditioner block (docs/solver.md)
     std::string petsc_options;       ///< passed verbatim to PETSc (see petsc_options())
-    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, petsc_options); }
+    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, overlap, petsc_options); }
   };
 
   Particles particles;

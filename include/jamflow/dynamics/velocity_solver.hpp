@@ -55,6 +55,9 @@ struct SolverSettings {
   int max_iterations = 10000;
   int guess_depth = 1;         ///< recent solutions per slot in the initial-guess projection
   int preconditioner_lag = 1;  ///< predictor assemblies served by one factorisation
+  /// Width (in a) of the layer of neighbouring ghosts that each rank adds to its block of the
+  /// preconditioner (additive Schwarz; docs/solver.md, "Overlap"); 0: block Jacobi.
+  double overlap_width = 0.0;
 };
 
 class VelocitySolver {
@@ -77,6 +80,7 @@ class VelocitySolver {
   MPI_Comm comm_;
   hydro::ResistanceSystem system_;
   hydro::ResistanceAssembler assembler_;
+  double overlap_width_ = 0.0;
 };
 
 }  // namespace jamflow::dynamics

@@ -75,8 +75,15 @@ class ResistanceSystem {
   // If the pattern equals the current one the matrix object is kept (values are zeroed later by
   // begin_assembly); otherwise the matrix and the solver are rebuilt with exact preallocation.
   // Returns true when the matrix was rebuilt.
+  //
+  // `overlap_blocks` (global block indices owned by other ranks, e.g. the ghosts near this
+  // rank's subdomain) turn the default preconditioner from block Jacobi into additive Schwarz
+  // (PCASM, type basic: symmetric, so CG stays valid) whose block on this rank is its own rows
+  // plus these: couplings cut by the partition are then seen by the factorisation
+  // (docs/solver.md, "Overlap"). Empty on every rank: block Jacobi.
   bool set_structure(PetscInt n_local_blocks, PetscInt first_global_block,
-                     const std::vector<std::vector<PetscInt>>& columns_per_local_row);
+                     const std::vector<std::vector<PetscInt>>& columns_per_local_row,
+                     const std::vector<PetscInt>& overlap_blocks = {});
 
   void begin_assembly();  // zeroes the values, keeps the nonzero structure
   // Adds (ADD_VALUES) a 6x6 block; the row must be owned by this rank, the block must be part of
@@ -140,6 +147,7 @@ class ResistanceSystem {
   std::string matrix_type() const;
   std::string pc_type() const;
   std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
+  std::size_t overlap_blocks() const { return overlap_.size(); }  // this rank's, as set
   int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
   // How often an incomplete factorisation broke down and the solve was redone with the
   // always-SPD point-block Jacobi fallback (sticky for the rest of the run).
@@ -149,6 +157,8 @@ class ResistanceSystem {
   void build_matrix();
   void insert_structural_zeros();
   void configure_ksp();
+  void set_overlap_subdomain(PC pc);
+  std::vector<KSP> sub_ksps() const;  // the block solvers of bjacobi or asm (empty otherwise)
   void apply_default_sub_pc();
   void choose_preconditioner_reuse();
   bool switch_to_fallback_pc();
@@ -168,6 +178,8 @@ class ResistanceSystem {
   PetscInt first_block_ = 0;
   std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
   std::vector<std::size_t> row_offset_;  // first structure slot of every local block row
+  std::vector<PetscInt> overlap_;        // sorted, unique off-rank blocks of this rank's ASM block
+  bool any_overlap_ = false;             // some rank has overlap blocks: default PC is ASM
   bool is_sbaij_ = false;
   bool fallback_active_ = false;
   int fallbacks_ = 0;
