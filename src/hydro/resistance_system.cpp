@@ -58,6 +58,7 @@ ResistanceSystem::~ResistanceSystem() {
   VecDestroy(&rhs_);
   VecDestroy(&x_);
   KSPDestroy(&ksp_);
+  MatDestroy(&shifted_);
   MatDestroy(&matrix_);
 }
 
@@ -88,7 +89,7 @@ void ResistanceSystem::configure_ksp() {
   JF_PETSC(PetscOptionsHasName(nullptr, prefix_.empty() ? nullptr : prefix_.c_str(), "-ksp_norm_type",
                                &norm_given));
   if (std::strcmp(type, KSPPREONLY) == 0 && !norm_given) JF_PETSC(KSPSetNormType(ksp_, KSP_NORM_NONE));
-  if (fallback_active_) JF_PETSC(PCSetType(pc, PCPBJACOBI));
+  if (fallback_stage_ >= 2) JF_PETSC(PCSetType(pc, PCPBJACOBI));
   if (matrix_ != nullptr) JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
   set_overlap_subdomain(pc);
   sub_pc_configured_ = false;
@@ -122,24 +123,55 @@ std::vector<KSP> ResistanceSystem::sub_ksps() const {
 }
 
 bool ResistanceSystem::switch_to_fallback_pc() {
-  // An incomplete factorisation can break down on an SPD matrix (non-positive pivot, or
-  // an indefinite preconditioner): point-block Jacobi cannot, because the diagonal 6x6
-  // blocks of an SPD matrix are SPD. The switch lasts until the next set_structure() call
-  // (a neighbour-list rebuild or a checkpoint), which tries the configured PC again.
-  if (fallback_active_) return false;
-  fallback_active_ = true;
+  // An incomplete factorisation can break down on an SPD matrix (an indefinite 6x6 pivot
+  // block: PETSc's positive-definite shift acts on scalar pivots only, not on BAIJ's blocks).
+  // Stage 1 factors the diagonally shifted copy R + alpha diag(R) instead (Manteuffel's
+  // remedy: the dropped fill matters less against a heavier diagonal); CG still solves R.
+  // Stage 2 is point-block Jacobi, which cannot break down because the diagonal 6x6 blocks of
+  // an SPD matrix are SPD. Both last until the next set_structure() call (a neighbour-list
+  // rebuild or a checkpoint), which tries the configured PC again.
+  if (fallback_stage_ >= 2) return false;
+  ++fallback_stage_;
   ++fallbacks_;
   PC pc = nullptr;
   JF_PETSC(KSPGetPC(ksp_, &pc));
   JF_PETSC(KSPSetReusePreconditioner(ksp_, PETSC_FALSE));
-  JF_PETSC(PCSetType(pc, PCPBJACOBI));
-  JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  PCType type = nullptr;
+  JF_PETSC(PCGetType(pc, &type));
+  const bool factored = !sub_ksps().empty() || type_contains(type, PCICC);
+  if (fallback_stage_ == 1 && !factored) ++fallback_stage_;  // nothing to shift
+  if (fallback_stage_ == 1) {
+    refresh_shifted_matrix();
+    JF_PETSC(KSPSetOperators(ksp_, matrix_, shifted_));
+  } else {
+    JF_PETSC(PCSetType(pc, PCPBJACOBI));
+    JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  }
   int rank = 0;
   MPI_Comm_rank(comm_, &rank);
-  if (rank == 0 && fallbacks_ == 1)  // once per run: near jamming it can recur at every rebuild
-    std::fprintf(stderr, "jamflow: warning: the preconditioner broke down (indefinite); continuing with "
-                         "point-block Jacobi (-pc_type pbjacobi) until the next neighbour-list rebuild\n");
+  if (rank == 0 && fallbacks_ <= 2)  // near jamming it can recur at every rebuild: say it once per stage
+    std::fprintf(stderr, "%s", fallback_stage_ == 1
+        ? "jamflow: warning: the incomplete factorisation broke down (indefinite); factoring R + 0.05 diag(R) "
+          "instead until the next neighbour-list rebuild\n"
+        : "jamflow: warning: the preconditioner broke down (indefinite); continuing with point-block Jacobi "
+          "(-pc_type pbjacobi) until the next neighbour-list rebuild\n");
   return true;
+}
+
+void ResistanceSystem::refresh_shifted_matrix() {
+  constexpr double kShift = 0.05;  // alpha of R + alpha diag(R); 5 % is the usual start (Manteuffel 1980)
+  if (shifted_ == nullptr) {
+    JF_PETSC(MatDuplicate(matrix_, MAT_COPY_VALUES, &shifted_));
+    JF_PETSC(MatSetOption(shifted_, MAT_SYMMETRIC, PETSC_TRUE));
+  } else {
+    JF_PETSC(MatCopy(matrix_, shifted_, SAME_NONZERO_PATTERN));
+  }
+  Vec d = nullptr;
+  JF_PETSC(MatCreateVecs(matrix_, &d, nullptr));
+  JF_PETSC(MatGetDiagonal(matrix_, d));
+  JF_PETSC(VecScale(d, kShift));
+  JF_PETSC(MatDiagonalSet(shifted_, d, ADD_VALUES));
+  JF_PETSC(VecDestroy(&d));
 }
 
 void ResistanceSystem::apply_default_sub_pc() {
@@ -177,8 +209,9 @@ void ResistanceSystem::choose_preconditioner_reuse() {
   // only the iteration count grows (docs/solver.md "preconditioner lag").
   const bool lagged = pc_age_ + 1 < pc_lag_;
   if (!forced_reuse_) pc_age_ = lagged ? pc_age_ + 1 : 0;
-  const bool reuse = (forced_reuse_ || lagged) && !fallback_active_;
+  const bool reuse = (forced_reuse_ || lagged) && fallback_stage_ < 2;
   JF_PETSC(KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE));
+  if (fallback_stage_ == 1 && !reuse) refresh_shifted_matrix();  // the next setup factors it
 }
 
 void ResistanceSystem::set_rtol(double rtol) {
@@ -262,8 +295,9 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   // After a breakdown fallback, try the configured preconditioner again: a breakdown near
   // jamming is a property of that configuration, not of the run. (A run restarted from a
   // checkpoint, which also starts here, then uses the same preconditioner as the original.)
-  const bool retry_configured_pc = fallback_active_;
-  fallback_active_ = false;
+  const bool retry_configured_pc = fallback_stage_ > 0;
+  fallback_stage_ = 0;
+  JF_PETSC(MatDestroy(&shifted_));
   if (all_same) {
     if (retry_configured_pc) configure_ksp();
     return false;
@@ -426,7 +460,7 @@ void ResistanceSystem::end_assembly() {
   JF_PETSC(MatAssemblyEnd(matrix_, MAT_FINAL_ASSEMBLY));
   // Tells the KSP that the operator changed, so the next solve refactors the preconditioner
   // (same nonzero pattern: numeric setup only).
-  JF_PETSC(KSPSetOperators(ksp_, matrix_, matrix_));
+  JF_PETSC(KSPSetOperators(ksp_, matrix_, fallback_stage_ == 1 ? shifted_ : matrix_));
   choose_preconditioner_reuse();
   history_.matrix_changed();
   assembling_ = false;
@@ -476,9 +510,10 @@ SolveStats ResistanceSystem::solve(const double* rhs_local, double* x_local, int
   JF_PETSC(KSPSolve(ksp_, rhs_, x));
   KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
   JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
-  if ((reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_PC_FAILED) && switch_to_fallback_pc()) {
+  while ((reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_PC_FAILED) && switch_to_fallback_pc()) {
     history_.form_guess(matrix_, slot, rhs_, x);  // the same guess again
     JF_PETSC(KSPSolve(ksp_, rhs_, x));  // the same solve, converged or reported below
+    JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
   }
   const double seconds = MPI_Wtime() - t0;
   SolveStats stats = finish_solve(rhs_, x, seconds);

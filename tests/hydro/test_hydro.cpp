@@ -404,6 +404,42 @@ TEST(ResistanceSystem, OverlapGivesAdditiveSchwarzWithTheDenseSolution) {
   }
 }
 
+TEST(ResistanceSystem, IncompleteFactorisationBreakdownFallsBackToTheShiftedMatrix) {
+  // A (x) I6 with this SPD A (lambda_min 0.163): its ICC(0) meets a negative pivot at row 4
+  // (checked by hand with the no-fill recurrence), while ICC(0) of A + 0.05 diag(A) does not.
+  // Found by a random search over this sparsity pattern (a 5-cycle plus the chord 0-2).
+  const double a[5][5] = {{3, 1, -2, 0, -3}, {1, 3, -1, 0, 0}, {-2, -1, 5, -3, 0}, {0, 0, -3, 4, 2}, {-3, 0, 0, 2, 5}};
+  auto [lo, hi] = owned_range(5, comm_rank(), comm_size());
+  std::vector<std::vector<PetscInt>> cols;
+  for (PetscInt i = lo; i < hi; ++i) {
+    cols.emplace_back();
+    for (PetscInt j = 0; j < 5; ++j)
+      if (a[i][j] != 0) cols.back().push_back(j);
+  }
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  rs.set_rtol(1e-12);
+  rs.set_structure(hi - lo, lo, cols);
+  rs.begin_assembly();
+  for (PetscInt i = lo; i < hi; ++i)
+    for (PetscInt j = 0; j < 5; ++j) {
+      if (a[i][j] == 0) continue;
+      Block6 b{};
+      for (int k = 0; k < 6; ++k) b[7 * k] = a[i][j];  // a_ij I6
+      rs.add_block(i, j, b);
+    }
+  rs.end_assembly();
+  std::vector<double> b(6 * static_cast<std::size_t>(hi - lo)), x(b.size()), r(b.size());
+  for (std::size_t k = 0; k < b.size(); ++k) b[k] = std::cos(0.37 * static_cast<double>(6 * lo + k));
+  const SolveStats st = rs.solve(b.data(), x.data(), 0);
+  rs.multiply(x.data(), r.data());
+  EXPECT_GT(st.reason, 0);
+  EXPECT_LT(testing::global_relative_difference(r, b), 1e-10);
+  if (comm_size() == 1) {  // one block: the whole matrix is factored, and breaks down
+    EXPECT_EQ(rs.preconditioner_fallbacks(), 1);
+    EXPECT_EQ(rs.pc_description(), "bjacobi (sub icc)");  // stage 1 kept the factorisation
+  }
+}
+
 TEST(ResistanceSystem, BadInputIsRejected) {
   ResistanceSystem rs(PETSC_COMM_WORLD);
   EXPECT_THROW(rs.set_rtol(0.0), std::invalid_argument);

@@ -1,7 +1,8 @@
 // A preconditioner that breaks down on a real sheared configuration must not stop the run:
 // ICC(1) without a shift meets an indefinite pivot on this N = 500 scene within ~80 steps
-// (KSP_DIVERGED_INDEFINITE_PC, seen in practice); the solver redoes the solve with
-// point-block Jacobi until the next neighbour-list rebuild and the run finishes.
+// (KSP_DIVERGED_INDEFINITE_PC, seen in practice); the solver redoes the solve with a fallback
+// (the factorisation of R + 0.05 diag(R), then point-block Jacobi) until the next
+// neighbour-list rebuild and the run finishes.
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <petscsys.h>

@@ -149,8 +149,9 @@ class ResistanceSystem {
   std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
   std::size_t overlap_blocks() const { return overlap_.size(); }  // this rank's, as set
   int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
-  // How often an incomplete factorisation broke down and the solve was redone with the
-  // always-SPD point-block Jacobi fallback (sticky for the rest of the run).
+  // How often the preconditioner broke down and the solve was redone with a fallback: first the
+  // factorisation of R + 0.05 diag(R), then the always-SPD point-block Jacobi (each lasts until
+  // the next set_structure call). Counts both stages.
   int preconditioner_fallbacks() const { return fallbacks_; }
 
  private:
@@ -162,6 +163,7 @@ class ResistanceSystem {
   void apply_default_sub_pc();
   void choose_preconditioner_reuse();
   bool switch_to_fallback_pc();
+  void refresh_shifted_matrix();
   void require_matrix(const char* caller) const;
   SolveStats finish_solve(Vec rhs, Vec x, double seconds) const;
   [[noreturn]] void throw_not_converged(Vec rhs, Vec x, KSPConvergedReason reason, PetscInt its) const;
@@ -181,7 +183,8 @@ class ResistanceSystem {
   std::vector<PetscInt> overlap_;        // sorted, unique off-rank blocks of this rank's ASM block
   bool any_overlap_ = false;             // some rank has overlap blocks: default PC is ASM
   bool is_sbaij_ = false;
-  bool fallback_active_ = false;
+  int fallback_stage_ = 0;    // 0: configured PC; 1: it factors shifted_; 2: point-block Jacobi
+  Mat shifted_ = nullptr;     // R + alpha diag(R) while fallback_stage_ == 1
   int fallbacks_ = 0;
   bool assembling_ = false;
   bool assembled_ = false;
