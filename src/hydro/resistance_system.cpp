@@ -72,12 +72,18 @@ void ResistanceSystem::configure_ksp() {
   JF_PETSC(KSPSetTolerances(ksp_, rtol_, PETSC_DEFAULT, PETSC_DEFAULT, max_it_));
   PC pc = nullptr;
   JF_PETSC(KSPGetPC(ksp_, &pc));
+  PCType current = nullptr;
+  JF_PETSC(PCGetType(pc, &current));
   if (any_overlap_) {
     // Basic (symmetric) additive Schwarz on the caller's overlapping blocks; PETSc's own
-    // overlap (-pc_asm_overlap) extends them by matrix-graph layers if asked for.
-    JF_PETSC(PCSetType(pc, PCASM));
-    JF_PETSC(PCASMSetType(pc, PC_ASM_BASIC));
-    JF_PETSC(PCASMSetOverlap(pc, 0));
+    // overlap (-pc_asm_overlap) extends them by matrix-graph layers if asked for. An ASM PC
+    // that exists already (a retry after a fallback) keeps its settings: PCASM refuses
+    // them after setup.
+    if (current == nullptr || std::strcmp(current, PCASM) != 0) {
+      JF_PETSC(PCSetType(pc, PCASM));
+      JF_PETSC(PCASMSetType(pc, PC_ASM_BASIC));
+      JF_PETSC(PCASMSetOverlap(pc, 0));
+    }
   } else {
     JF_PETSC(PCSetType(pc, PCBJACOBI));
   }
@@ -99,6 +105,11 @@ void ResistanceSystem::set_overlap_subdomain(PC pc) {
   PCType type = nullptr;
   JF_PETSC(PCGetType(pc, &type));
   if (!any_overlap_ || matrix_ == nullptr || type == nullptr || std::strcmp(type, PCASM) != 0) return;
+  // A PC that already has its subdomains (set_structure with an unchanged pattern and overlap,
+  // retrying the configured PC after a fallback) keeps them: PCASM takes them only before setup.
+  PetscInt n_set = 0;
+  JF_PETSC(PCASMGetLocalSubdomains(pc, &n_set, nullptr, nullptr));
+  if (n_set > 0) return;
   // This rank's block: its own rows and the overlap rows, as sorted scalar indices.
   std::vector<PetscInt> blocks(overlap_);
   for (PetscInt r = 0; r < n_local_blocks_; ++r) blocks.push_back(first_block_ + r);

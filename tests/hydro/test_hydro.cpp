@@ -416,27 +416,36 @@ TEST(ResistanceSystem, IncompleteFactorisationBreakdownFallsBackToTheShiftedMatr
     for (PetscInt j = 0; j < 5; ++j)
       if (a[i][j] != 0) cols.back().push_back(j);
   }
+  // On several ranks every block is overlapped by all the others (additive Schwarz), so each
+  // rank factors the whole matrix and meets the same breakdown.
+  std::vector<PetscInt> others;
+  for (PetscInt j = 0; j < 5; ++j)
+    if (j < lo || j >= hi) others.push_back(j);
   ResistanceSystem rs(PETSC_COMM_WORLD);
   rs.set_rtol(1e-12);
-  rs.set_structure(hi - lo, lo, cols);
-  rs.begin_assembly();
-  for (PetscInt i = lo; i < hi; ++i)
-    for (PetscInt j = 0; j < 5; ++j) {
-      if (a[i][j] == 0) continue;
-      Block6 b{};
-      for (int k = 0; k < 6; ++k) b[7 * k] = a[i][j];  // a_ij I6
-      rs.add_block(i, j, b);
-    }
-  rs.end_assembly();
   std::vector<double> b(6 * static_cast<std::size_t>(hi - lo)), x(b.size()), r(b.size());
   for (std::size_t k = 0; k < b.size(); ++k) b[k] = std::cos(0.37 * static_cast<double>(6 * lo + k));
-  const SolveStats st = rs.solve(b.data(), x.data(), 0);
-  rs.multiply(x.data(), r.data());
-  EXPECT_GT(st.reason, 0);
-  EXPECT_LT(testing::global_relative_difference(r, b), 1e-10);
-  if (comm_size() == 1) {  // one block: the whole matrix is factored, and breaks down
-    EXPECT_EQ(rs.preconditioner_fallbacks(), 1);
-    EXPECT_EQ(rs.pc_description(), "bjacobi (sub icc)");  // stage 1 kept the factorisation
+  // Twice: the second set_structure (same pattern, as at a rebuild) retries the configured PC.
+  for (int round = 1; round <= 2; ++round) {
+    rs.set_structure(hi - lo, lo, cols, others);
+    rs.clear_warm_starts();  // as after a rebuild: else the first round's answer is the guess
+    rs.begin_assembly();
+    for (PetscInt i = lo; i < hi; ++i)
+      for (PetscInt j = 0; j < 5; ++j) {
+        if (a[i][j] == 0) continue;
+        Block6 blk{};
+        for (int k = 0; k < 6; ++k) blk[7 * k] = a[i][j];  // a_ij I6
+        rs.add_block(i, j, blk);
+      }
+    rs.end_assembly();
+    const SolveStats st = rs.solve(b.data(), x.data(), 0);
+    rs.multiply(x.data(), r.data());
+    EXPECT_GT(st.reason, 0);
+    EXPECT_LT(testing::global_relative_difference(r, b), 1e-10);
+    EXPECT_EQ(rs.preconditioner_fallbacks(), round);  // broke down again after the retry
+    // Stage 1 kept the factorisation (only its matrix is shifted).
+    EXPECT_EQ(rs.pc_description().rfind(comm_size() == 1 ? "bjacobi (sub icc)" : "asm (sub icc)", 0), 0u)
+        << rs.pc_description();
   }
 }
 
