@@ -30,3 +30,13 @@ $J collect $R/flowcurve_FA0_phi054_058/phi0.54_stress{0.3,1,3,10,30,100} $R/flow
 $J fit $OUT/FA0.3_three_phi/table.csv --out $OUT/FA0.3_three_phi
 /usr/bin/python3 tools/plot_flow_curves.py --table $OUT/FA0.3_three_phi/table.csv \
   --predictions $OUT/FA0.3_three_phi/predictions.csv --FA 0.3 --out bench/results/figures/fit_FA0.3_three_phi.png
+# Session 4: the fourth F_A = 0.3 volume fraction (phi 0.58, campaigns/flowcurve_FA0.3_phi058.toml)
+# on top of the committed three-phi table (its run folders are not in the repository), then the
+# yield-stress divergence law that four Herschel-Bulkley fits allow, and the flow-state diagram.
+F4=$OUT/FA0.3_four_phi
+mkdir -p $F4
+{ cat $OUT/FA0.3_three_phi/table.csv; $J collect $R/flowcurve_FA0.3_phi058/stress{0.1,0.15,0.2,0.3,0.5,1} | tail -n +2; } > $F4/table.csv
+$J fit $F4/table.csv --out $F4
+/usr/bin/python3 tools/plot_flow_curves.py --table $F4/table.csv --predictions $F4/predictions.csv --FA 0.3 \
+  --out bench/results/figures/fit_FA0.3_four_phi.png
+$J diagram $F4/fit.json --attraction 0.3 --table $F4/table.csv --out $F4/diagram

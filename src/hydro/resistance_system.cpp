@@ -170,7 +170,9 @@ bool ResistanceSystem::switch_to_fallback_pc() {
 }
 
 void ResistanceSystem::refresh_shifted_matrix() {
-  constexpr double kShift = 0.05;  // alpha of R + alpha diag(R); 5 % is the usual start (Manteuffel 1980)
+  // alpha of R + alpha diag(R) (T. A. Manteuffel, Math. Comp. 34, 473 (1980)); 0.05 is enough
+  // for the breakdown at bench/testdata/states/N500_s1 (docs/solver.md, "Breakdown fallback").
+  constexpr double kShift = 0.05;
   if (shifted_ == nullptr) {
     JF_PETSC(MatDuplicate(matrix_, MAT_COPY_VALUES, &shifted_));
     JF_PETSC(MatSetOption(shifted_, MAT_SYMMETRIC, PETSC_TRUE));
