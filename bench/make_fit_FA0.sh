@@ -40,3 +40,4 @@ $J fit $F4/table.csv --out $F4
 /usr/bin/python3 tools/plot_flow_curves.py --table $F4/table.csv --predictions $F4/predictions.csv --FA 0.3 \
   --out bench/results/figures/fit_FA0.3_four_phi.png
 $J diagram $F4/fit.json --attraction 0.3 --table $F4/table.csv --out $F4/diagram
+/usr/bin/python3 tools/plot_state_diagram.py --diagram $F4/diagram --out bench/results/figures/state_diagram_FA0.3.png

@@ -93,8 +93,9 @@ json to_json(const FitReport& report) {
   if (report.frictional) {
     for (double a : attractions) {
       const AttractionModel m = build_attraction_model(report, a, report.options.interpolation);
-      j["phi_dependence"].push_back(
-          {{"F_A", a}, {"sigma_y", law_to_json(m.sigma_y)}, {"K", law_to_json(m.K)}});
+      json entry{{"F_A", a}, {"sigma_y", law_to_json(m.sigma_y)}, {"K", law_to_json(m.K)}};
+      if (!m.note.empty()) entry["note"] = m.note;
+      j["phi_dependence"].push_back(entry);
     }
   }
   return j;

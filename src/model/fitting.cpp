@@ -404,6 +404,16 @@ PhiLaw fit_divergence_law(const std::vector<double>& phi, const std::vector<Para
   law.c.stderr_ = law.c.value * result.params[0].stderr_;
   law.p = result.params[1];
   law.phi_div = fixed_phi_div ? Param{*fixed_phi_div, 0.0} : result.params[2];
+  // A divergence the data do not show: y not rising towards a phi just above the data (the
+  // scanned range, up to phi_max + 0.3), or parameters without finite errors.
+  const bool diverges = law.p.value > 0.0 && law.phi_div.value > phi_max && law.phi_div.value <= phi_max + 0.3 &&
+                        std::isfinite(law.p.stderr_) && std::isfinite(law.phi_div.stderr_) &&
+                        std::isfinite(law.c.stderr_);
+  if (!diverges) {
+    throw std::domain_error(fmt::format(
+        "divergence fit: the values do not diverge just above phi = {:.4g} (fitted phi_div = {:.4g}, p = {:.3g}): "
+        "they do not rise steadily with phi", phi_max, law.phi_div.value, law.p.value));
+  }
   return law;
 }
 
@@ -466,10 +476,19 @@ AttractionModel build_attraction_model(const FitReport& report, double F_A,
                           std::all_of(fits.begin(), fits.end(), [](const auto& f) {
                             return f.sigma_y.value > 0.0 && f.K.value > 0.0;
                           });
+  bool diverged = false;
   if (divergence) {
-    model.sigma_y = fit_divergence_law(phi, sigma_y);
-    model.K = fit_divergence_law(phi, K, model.sigma_y.phi_div.value);
-  } else {
+    try {
+      model.sigma_y = fit_divergence_law(phi, sigma_y);
+      model.K = fit_divergence_law(phi, K, model.sigma_y.phi_div.value);
+      diverged = true;
+    } catch (const std::domain_error& e) {
+      model.note = std::string(e.what()) + "; piecewise-linear law used instead";
+    }
+  }
+  if (!diverged) {
+    model.sigma_y = PhiLaw{};
+    model.K = PhiLaw{};
     for (PhiLaw* law : {&model.sigma_y, &model.K}) {
       law->form = PhiInterpolation::piecewise_linear;
       law->phi = phi;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "jamflow/model/fitting.hpp"
 #include "synthetic.hpp"
@@ -67,6 +69,28 @@ TEST(ModelFit, TableFitRecoversKnownParameters) {
   EXPECT_EQ(model.sigma_y.form, PhiInterpolation::divergence);
   EXPECT_LE(std::abs(model.sigma_y.phi_div.value - truth.phi_ym),
             std::max(3.0 * model.sigma_y.phi_div.stderr_, 0.005));
+}
+
+TEST(ModelFit, NonMonotonicYieldStressFallsBackToPiecewiseWithAReason) {
+  // The engine's F_A = 0.3 fits gave sigma_y 0.0265, 0.0268, 0.0419, 0.0317 at phi 0.54, 0.56,
+  // 0.57, 0.58 (bench/results/fit_FA0.md): no divergence. Before this check the divergence fit
+  // returned phi_div = 12 and p = 46 with infinite errors, and the diagram used them.
+  const TruthSet truth;
+  FitReport report = fit_table(synthetic_table(truth), FitOptions{});
+  ASSERT_GE(report.herschel_bulkley.size(), 4u);
+  auto& hb = report.herschel_bulkley;
+  std::swap(hb[hb.size() - 1].sigma_y, hb[hb.size() - 3].sigma_y);  // a yield stress that falls at the top
+  const AttractionModel model = build_attraction_model(report, 0.3, PhiInterpolation::divergence);
+  EXPECT_EQ(model.sigma_y.form, PhiInterpolation::piecewise_linear);
+  EXPECT_EQ(model.K.form, PhiInterpolation::piecewise_linear);
+  EXPECT_NE(model.note.find("do not diverge"), std::string::npos) << model.note;
+  // The piecewise law goes through the fitted values.
+  EXPECT_DOUBLE_EQ(model.sigma_y.value(hb.back().phi), hb.back().sigma_y.value);
+  // The unmodified report still gets the divergence law (TableFitRecoversKnownParameters).
+  const AttractionModel good = build_attraction_model(fit_table(synthetic_table(truth), FitOptions{}), 0.3,
+                                                      PhiInterpolation::divergence);
+  EXPECT_EQ(good.sigma_y.form, PhiInterpolation::divergence);
+  EXPECT_TRUE(good.note.empty());
 }
 
 TEST(ModelFit, FreeExponentRecovered) {

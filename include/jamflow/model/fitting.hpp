@@ -94,11 +94,15 @@ struct AttractionModel {
   double n = 0.5;
   PhiLaw sigma_y, K;
   FrictionalModel frictional;
+  std::string note;  // why the piecewise-linear law replaced the requested divergence law, if it did
   FlowModel at(double phi) const;
 };
 
 // Divergence fit y = c (phi_div - phi)^-p in log space (weights from the stderrs when all > 0);
 // phi_div fixed when `fixed_phi_div` is given. Needs > number of free parameters points.
+// Throws std::domain_error when the values show no divergence (p <= 0, phi_div not within 0.3
+// above the largest phi, or parameter errors not finite); build_attraction_model then falls
+// back to the piecewise-linear law and says why in AttractionModel::note.
 PhiLaw fit_divergence_law(const std::vector<double>& phi, const std::vector<Param>& values,
                           std::optional<double> fixed_phi_div = std::nullopt);
 
