@@ -53,10 +53,13 @@ std::vector<PetscInt> overlap_blocks(const Domain& d, const ParticleStore& s, do
   std::vector<PetscInt> out;
   if (width <= 0.0) return out;
   const int rank = d.decomposition().rank();
+  const std::int64_t first = d.first_block(), last = first + static_cast<std::int64_t>(s.n_owned);
   std::vector<int> near;
   for (std::size_t i = s.n_owned; i < s.size(); ++i) {
+    const std::int64_t block = d.block_index()[i];
+    if (block >= first && block < last) continue;  // a periodic image of an own particle
     d.decomposition().ranks_near(s.position[i], width, near);
-    if (std::binary_search(near.begin(), near.end(), rank)) out.push_back(static_cast<PetscInt>(d.block_index()[i]));
+    if (std::binary_search(near.begin(), near.end(), rank)) out.push_back(static_cast<PetscInt>(block));
   }
   return out;  // ResistanceSystem sorts and removes the images of one particle
 }

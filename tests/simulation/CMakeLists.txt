@@ -12,3 +12,4 @@ endforeach()
 
 jamflow_add_gtest(NAME test_solver_fallback SOURCES test_solver_fallback.cpp LIBS jamflow::simulation)
 jamflow_add_gtest(NAME test_flow_state_statistics SOURCES test_flow_state_statistics.cpp LIBS jamflow::simulation)
+jamflow_add_gtest(NAME test_solver_overlap SOURCES test_solver_overlap.cpp LIBS jamflow::simulation RANKS 1 2)
