@@ -37,6 +37,7 @@
 #include "jamflow/pairs/interaction_model.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/particles/initial_configuration.hpp"
+#include "benchmark_model.hpp"
 
 namespace {
 
@@ -133,18 +134,6 @@ struct PreparedCase {
   double phi_actual = 0.0;  // after an affine compression
 };
 
-// The interaction model of the issue: tangential lubrication (delta 1e-3, cut-off 0.5; method
-// section 2.1), repulsion with the default Debye length, no attraction.
-pairs::InteractionModel benchmark_model(double drag) {
-  pairs::InteractionModel m;
-  m.lubrication = jamflow::interactions::LubricationModel::tangential;
-  m.regularisation = 1e-3;
-  m.max_gap = 0.5;
-  m.drag = drag;
-  m.repulsion = true;
-  return m;
-}
-
 long long global_sum(long long v, MPI_Comm comm) {
   long long s = 0;
   MPI_Allreduce(&v, &s, 1, MPI_LONG_LONG, MPI_SUM, comm);
@@ -208,7 +197,7 @@ Configuration compressed(const Configuration& config, double h_min, double h_tar
 std::unique_ptr<PreparedCase> prepare_case(const CaseSpec& spec, const Configuration& config, MPI_Comm comm) {
   auto c = std::make_unique<PreparedCase>();
   c->spec = spec;
-  c->model = benchmark_model(spec.drag);
+  c->model = jamflow::bench::benchmark_model(spec.drag);
   const double t1 = MPI_Wtime();
   c->phi_actual = config.volume_fraction();
   const double a_max = *std::max_element(config.radius.begin(), config.radius.end());

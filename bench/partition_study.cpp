@@ -42,6 +42,7 @@
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/parallel/decomposition.hpp"
 #include "jamflow/particles/lfdem_format.hpp"
+#include "benchmark_model.hpp"
 
 namespace {
 
@@ -55,18 +56,6 @@ using jamflow::ParticleStore;
   do {                                                              \
     if ((call) != 0) throw std::runtime_error("PETSc call failed: " #call); \
   } while (0)
-
-// The engine's default interaction model for the resistance matrix (scenes/default.toml):
-// tangential lubrication with delta 1e-3 and cut-off 0.5, unit drag, repulsion.
-pairs::InteractionModel study_model() {
-  pairs::InteractionModel m;
-  m.lubrication = jamflow::interactions::LubricationModel::tangential;
-  m.regularisation = 1e-3;
-  m.max_gap = 0.5;
-  m.drag = 1.0;
-  m.repulsion = true;
-  return m;
-}
 
 struct Graph {  // symmetric block graph of the matrix, without the diagonal
   std::vector<idx_t> xadj{0}, adjncy;
@@ -359,7 +348,7 @@ Outcome evaluate(const Study& s, const std::vector<int>& part, bool one_block, d
 Study prepare(const std::string& path) {
   Study s;
   s.config = jamflow::read_lfdem_configuration(path);
-  const pairs::InteractionModel model = study_model();
+  const pairs::InteractionModel model = jamflow::bench::benchmark_model(1.0);
   const double a_max = *std::max_element(s.config.radius.begin(), s.config.radius.end());
   const double skin = 0.4;
   const jamflow::neighbour::PairRange range = [&model](double ai, double aj) { return model.pair_range(ai, aj); };

@@ -288,12 +288,12 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   std::vector<PetscInt> overlap(overlap_blocks);
   std::sort(overlap.begin(), overlap.end());
   overlap.erase(std::unique(overlap.begin(), overlap.end()), overlap.end());
-  int bad_overlap = 0;
+  int overlap_flags[2] = {0, overlap.empty() ? 0 : 1};  // {a bad block, any block}, max over ranks
   for (PetscInt b : overlap)
-    if (b < 0 || b >= n_global || (b >= first_global_block && b < first_global_block + n_local_blocks)) bad_overlap = 1;
-  int any_bad_overlap = 0, local_overlap = overlap.empty() ? 0 : 1, global_overlap = 0;
-  MPI_Allreduce(&bad_overlap, &any_bad_overlap, 1, MPI_INT, MPI_MAX, comm_);
-  MPI_Allreduce(&local_overlap, &global_overlap, 1, MPI_INT, MPI_MAX, comm_);
+    if (b < 0 || b >= n_global || (b >= first_global_block && b < first_global_block + n_local_blocks))
+      overlap_flags[0] = 1;
+  MPI_Allreduce(MPI_IN_PLACE, overlap_flags, 2, MPI_INT, MPI_MAX, comm_);
+  const bool any_bad_overlap = overlap_flags[0] != 0, global_overlap = overlap_flags[1] != 0;
   if (any_bad_overlap) {
     throw std::invalid_argument("ResistanceSystem::set_structure: overlap blocks must lie in [0, " +
                                 std::to_string(n_global) + ") and be owned by other ranks");
@@ -322,7 +322,7 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
   first_block_ = first_global_block;
   structure_ = std::move(columns);
   overlap_ = std::move(overlap);
-  any_overlap_ = global_overlap != 0;
+  any_overlap_ = global_overlap;
   row_offset_.assign(1, 0);
   for (const auto& c : structure_) row_offset_.push_back(row_offset_.back() + c.size());
   if (sizes_changed) clear_warm_starts();

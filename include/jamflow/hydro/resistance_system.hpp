@@ -147,7 +147,6 @@ class ResistanceSystem {
   std::string matrix_type() const;
   std::string pc_type() const;
   std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
-  std::size_t overlap_blocks() const { return overlap_.size(); }  // this rank's, as set
   int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
   // How often the preconditioner broke down and the solve was redone with a fallback: first the
   // factorisation of R + 0.05 diag(R), then the always-SPD point-block Jacobi (each lasts until
