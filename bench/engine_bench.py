@@ -3,7 +3,7 @@
 
   engine_bench.py steps  --jamflow J --out bench/results/engine_steps   [--ranks 1 2] [--n 500 2000] [--stress 1 50]
   engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
-  engine_bench.py local  --jamflow J --from RUN_DIR [--stress 1] [--strain 0.02] [--set k=v ...]
+  engine_bench.py local  --jamflow J --from RUN_DIR [--stress 1] [--strain 0.02] [--set k=v ...] [--variant ...]
   engine_bench.py variants --jamflow J --variant NAME=k=v,k=v ... [--repeats 3] [--corun] [--n 2000] [--ranks 1 2]
 
 `steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
@@ -267,7 +267,8 @@ def local(args):
     header = ["N", "variant", "steps_per_strain", "s_per_strain", "cg_per_step", "eta_r", "eta_r_rel_diff", "max_dx"]
     table, commands, ref, ref_out = [], [], None, None
     n = None
-    for k, (name, sets) in enumerate(VARIANTS):
+    chosen = [parse_variant(v) for v in args.variant] or VARIANTS  # the first one is the reference
+    for k, (name, sets) in enumerate(chosen):
         out = os.path.join(args.work, f"local_{os.path.basename(source)}_{k}")
         t, rows, cmd = run(args.jamflow, 1, out, base + sets)
         commands.append(cmd)
@@ -282,7 +283,7 @@ def local(args):
         table.append([n, name, f"{t['steps'] / strain:.0f}", f"{loop / strain:.1f}", f"{t['cg_iterations'] / t['steps']:.1f}",
                       f"{eta:.6g}", f"{abs(eta - ref) / ref:.2e}", f"{dx:.2e}"])
         print(table[-1], flush=True)
-    write(args.out, f"speed_vs_local_error_N{n}", header, table, commands,
+    write(args.out, f"speed_vs_local_error_N{n}{args.tag}", header, table, commands,
           f"N = {n}, phi = 0.56, sigma = {args.stress[0]} sigma0, 1 rank, overrides {args.set or 'none'}; strain "
           f"{args.strain} from the final configuration of {source} (steady), kn fixed at its final {kn:.4g}. eta_r is time-averaged over the window (sigma Delta t / Delta strain); "
           f"max_dx is the largest difference of a particle's position from the reference run at the end of the "
@@ -350,7 +351,8 @@ if __name__ == "__main__":
     p.add_argument("--from", help="`local`, `variants`: a finished run whose final configuration (steady state) "
                                   "starts the window, with its final kn fixed")
     p.add_argument("--set", action="append", default=[], help="`steps`, `local`: extra scene override k=v")
-    p.add_argument("--variant", action="append", default=[], help="`variants`: NAME=k=v,k=v (scene overrides)")
+    p.add_argument("--variant", action="append", default=[],
+                   help="`variants`, `local`: NAME=k=v,k=v (scene overrides); in `local` the first is the reference")
     p.add_argument("--repeats", type=int, default=3, help="`variants`: interleaved repetitions")
     p.add_argument("--corun", action="store_true", help="`variants`: also time two pinned 1-rank copies at once")
     p.add_argument("--jamflow", required=True)

@@ -381,6 +381,7 @@ std::vector<Field> make_fields() {
   section(f, "integrator", &S::integrator)
       .choice("method", &S::Integrator::method)
       .real("disp_max", &S::Integrator::disp_max, "(0, 0.1]")
+      .real("error_tol", &S::Integrator::error_tol, "[0, 0.1]")
       .real("initial_dt", &S::Integrator::initial_dt, "(0, 1]")
       .real("max_dt", &S::Integrator::max_dt, "(0, 1e6]");
   section(f, "neighbour", &S::neighbour).real("skin", &S::Neighbour::skin, "(0, 2]");

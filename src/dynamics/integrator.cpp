@@ -55,8 +55,8 @@ void Integrator::initialise_contacts(SimulationState& st) {
   pairs::update_contacts(p, st.particles, {}, {}, 0.0, none, st.contacts, model_);
 }
 
-double Integrator::choose_dt(const SimulationState& st, const Motion& m, const std::vector<pairs::PairState>& p,
-                             const std::vector<Vec3>& vs, double max_d_strain) const {
+StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const std::vector<pairs::PairState>& p,
+                               const std::vector<Vec3>& vs, double max_d_strain) const {
   double local[2] = {0.0, 0.0}, global[2] = {0.0, 0.0};
   for (std::size_t i = 0; i < st.particles.n_owned; ++i) local[0] = std::max(local[0], norm(m.u[i]));
   if (model_.contact.mu > 0.0)
@@ -70,8 +70,10 @@ double Integrator::choose_dt(const SimulationState& st, const Motion& m, const s
   double dt = speed > 0.0 ? settings_.disp_max / speed : settings_.max_dt;
   if (rate > 0.0) dt = std::min(dt, settings_.disp_max / rate);
   dt = std::min(dt, settings_.max_dt);
-  if (max_d_strain > 0.0 && m.rate > 0.0 && m.rate * dt > max_d_strain) dt = max_d_strain / m.rate;
-  return dt;
+  if (settings_.error_tol > 0.0) dt = std::min(dt, st.dt_error_cap);
+  StepSize size{dt, dt};
+  if (max_d_strain > 0.0 && m.rate > 0.0 && m.rate * dt > max_d_strain) size.dt = max_d_strain / m.rate;
+  return size;
 }
 
 StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double max_d_strain,
@@ -96,7 +98,8 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   rep.seconds_solve += m0.seconds_solve;
   rep.seconds_stress += m0.seconds_stress;
   const std::vector<Vec3> vs0 = surface_velocities(p0, s, m0);
-  const double dt = choose_dt(st, m0, p0, vs0, max_d_strain);
+  const StepSize size = choose_dt(st, m0, p0, vs0, max_d_strain);
+  const double dt = size.dt;
   rep.dt = dt;
 
   std::vector<Vec3> n0(p0.size());
@@ -135,6 +138,15 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rep.seconds_solve += m1.seconds_solve;
     rep.seconds_stress += m1.seconds_stress;
     const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
+    rep.local_error = local_error(st, m0, m1, dt);
+    if (settings_.error_tol > 0.0) {
+      // Elementary controller for a second-order pair (Hairer, Norsett & Wanner I, II.4):
+      // dt_next = dt * 0.9 sqrt(tol / err), at least 0.2 dt and at most twice the step the
+      // rules chose before an output time shortened it (err ~ dt^2 makes the prediction
+      // of a shortened step as good as any; growth from it is not limited by its length).
+      const double factor = rep.local_error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / rep.local_error) : 2.0;
+      st.dt_error_cap = std::clamp(dt * factor, 0.2 * dt, 2.0 * size.unclipped);
+    }
     // Corrector: X = X0 + (D0 + D1)/2 with the affine velocity of D1 taken at the
     // unwrapped predicted height, so that wrapping between the stages cannot enter.
     for (std::size_t i = 0; i < s.n_owned; ++i) {
@@ -179,6 +191,20 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     cached_kn_ = model_.contact.kn;
   }
   return rep;
+}
+
+double Integrator::local_error(const SimulationState& st, const Motion& m0, const Motion& m1, double dt) const {
+  // Heun minus Euler displacement, D1/2 - D0/2 = (U1 - U0) dt / 2 (method 5.3). The affine
+  // part differs by (rate1 - rate0) y dt / 2; what moves pairs is its difference across a
+  // pair, taken over the largest centre distance of touching spheres, 2 a_max.
+  const ParticleStore& s = st.particles;
+  double local[2] = {0.0, 0.0}, global[2];
+  for (std::size_t i = 0; i < s.n_owned; ++i) {
+    local[0] = std::max(local[0], norm(m1.u[i] - m0.u[i]));
+    local[1] = std::max(local[1], s.radius[i]);
+  }
+  MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, domain_.comm());
+  return 0.5 * dt * std::max(global[0], 2.0 * global[1] * std::abs(m1.rate - m0.rate));
 }
 
 double Integrator::check_overlaps(const std::vector<pairs::PairState>& p) const {

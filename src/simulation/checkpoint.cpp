@@ -57,6 +57,7 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::Si
   w.attribute("time", st.time);
   w.attribute("step", static_cast<std::int64_t>(st.step));
   w.attribute("kn", kn);
+  w.attribute("dt_error_cap", st.dt_error_cap);
   w.attribute("ranks", static_cast<std::int64_t>(dec.size()));
   w.attribute("next_output", clocks.next_output);
   w.attribute("next_snapshot", clocks.next_snapshot);
@@ -91,6 +92,9 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   c.time = r.attribute_double("time");
   c.step = r.attribute_int64("step");
   c.kn = r.attribute_double("kn");
+  // Absent from checkpoints written before the error controller existed: no cap.
+  c.dt_error_cap = r.has_attribute("dt_error_cap") ? r.attribute_double("dt_error_cap")
+                                                   : std::numeric_limits<double>::infinity();
   c.clocks.next_output = r.attribute_double("next_output");
   c.clocks.next_snapshot = r.attribute_double("next_snapshot");
   c.clocks.next_checkpoint = r.attribute_double("next_checkpoint");

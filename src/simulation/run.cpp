@@ -126,6 +126,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   dynamics::StepSettings st;
   st.method = scene_.integrator.method;
   st.disp_max = scene_.integrator.disp_max;
+  st.error_tol = scene_.integrator.error_tol;
   st.max_dt = scene_.integrator.max_dt;
   integrator_.emplace(*domain_, *solver_, model_, st);
   domain_->distribute(config, state_.particles, owners);
@@ -182,6 +183,7 @@ int Run::start_from_checkpoint() {
   build_engine(c.configuration, same_ranks ? c.owners : std::vector<int>{});
   state_.time = c.time;
   state_.step = c.step;
+  state_.dt_error_cap = c.dt_error_cap;
   state_.contacts.restore(c.contacts, state_.particles);
   model_.set_normal_stiffness(c.kn);
   clocks_ = c.clocks;

@@ -76,6 +76,7 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.shear.strain, 1.0);
   EXPECT_EQ(s.integrator.method, IntegratorMethod::heun);
   EXPECT_DOUBLE_EQ(s.integrator.disp_max, 1e-3);
+  EXPECT_DOUBLE_EQ(s.integrator.error_tol, 0.0);
   EXPECT_DOUBLE_EQ(s.integrator.initial_dt, 1e-4);
   EXPECT_DOUBLE_EQ(s.integrator.max_dt, 1.0);
   EXPECT_DOUBLE_EQ(s.neighbour.skin, 0.4);
@@ -366,6 +367,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"initial dt above max dt", "[integrator]\ninitial_dt = 0.5\nmax_dt = 0.1\n" + kStress, {},
                  "scene: integrator.initial_dt: 0.5 is above integrator.max_dt = 0.1; allowed: "
                  "(0, 1] and <= integrator.max_dt"},
+        BadScene{"negative error tolerance", "[integrator]\nerror_tol = -0.5\n" + kStress, {},
+                 "scene: integrator.error_tol: -0.5 is out of range; allowed: [0, 0.1]"},
         BadScene{"transient out of range", "[statistics]\ntransient = 0.99\n" + kStress, {},
                  "scene: statistics.transient: 0.99 is out of range; allowed: [0, 0.95]"},
         BadScene{"max_gap 1 with tangential lubrication",

@@ -94,9 +94,10 @@ struct Scene {
   struct Integrator {
     IntegratorMethod method = IntegratorMethod::heun;
     double disp_max = 1e-3;          ///< a, largest displacement per step (adaptive dt)
+    double error_tol = 0.0;          ///< a, largest local-error estimate per Heun step; 0 = off
     double initial_dt = 1e-4;
     double max_dt = 1.0;
-    auto tie() const { return std::tie(method, disp_max, initial_dt, max_dt); }
+    auto tie() const { return std::tie(method, disp_max, error_tol, initial_dt, max_dt); }
   };
   struct Neighbour {
     double skin = 0.4;               ///< a

@@ -5,6 +5,7 @@
 // consistently with the particle displacements.
 #include <mpi.h>
 
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -21,11 +22,18 @@ struct SimulationState {
   pairs::ContactBook contacts;
   double time = 0.0;
   long long step = 0;
+  /// Step-size controller: the largest dt the last step's local-error estimate allows
+  /// for the next one (infinite when no estimate limits it). Checkpointed with the state
+  /// so that a restart takes the same steps.
+  double dt_error_cap = std::numeric_limits<double>::infinity();
 };
 
 struct StepSettings {
   config::IntegratorMethod method = config::IntegratorMethod::heun;
   double disp_max = 1e-3;
+  /// a; > 0: Heun's embedded error estimate (Heun minus Euler displacement) must stay
+  /// below this, which keeps the step below the stability limit of stiff contacts.
+  double error_tol = 0.0;
   double max_dt = 1.0;
   double overlap_limit = 0.3;  ///< a; a larger overlap stops the run (blow-up)
 };
@@ -42,6 +50,7 @@ struct StepReport {
   double dt = 0.0;
   double rate_start = 0.0;  ///< rate at the start of the step (the output rate)
   double d_strain = 0.0;
+  double local_error = 0.0;  ///< a, Heun's embedded estimate (0 for Euler)
   int cg_iterations = 0;
   double shear_stress_start = 0.0;  ///< sigma_xy of the start configuration
   bool rebuilt = false;
@@ -50,6 +59,12 @@ struct StepReport {
          seconds_rebuild = 0.0;
   double seconds_halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
   double seconds_neighbour = 0.0;  ///< neighbour search of the rebuilds (part of seconds_rebuild)
+};
+
+/// The step a rule chose, and the step it would have chosen without an output time to hit.
+struct StepSize {
+  double dt = 0.0;
+  double unclipped = 0.0;
 };
 
 class Integrator {
@@ -87,8 +102,10 @@ class Integrator {
 
   std::vector<pairs::PairState> pair_states(const SimulationState& state) const;
   double check_overlaps(const std::vector<pairs::PairState>& p) const;
-  double choose_dt(const SimulationState& state, const Motion& m, const std::vector<pairs::PairState>& p,
+  StepSize choose_dt(const SimulationState& state, const Motion& m, const std::vector<pairs::PairState>& p,
                    const std::vector<Vec3>& v_surface, double max_d_strain) const;
+  /// Collective: the embedded error estimate of a Heun step (a).
+  double local_error(const SimulationState& state, const Motion& m0, const Motion& m1, double dt) const;
 };
 
 }  // namespace jamflow::dynamics

@@ -5,6 +5,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,7 @@ struct Checkpoint {
   std::vector<int> owners;                     ///< column owner table
   int ranks = 1;
   double time = 0.0, kn = 0.0;
+  double dt_error_cap = std::numeric_limits<double>::infinity();  ///< SimulationState::dt_error_cap
   double strain_start = 0.0;                   ///< box strain when the run started
   long long step = 0;
   Clocks clocks;

@@ -1,0 +1,111 @@
+// The step-size controller (integrator.error_tol, docs/integrator.md): Heun's embedded error
+// estimate caps the next step. Checked against an independent computation, a run with a four
+// times smaller displacement bound:
+//  - at a sheared state whose stiff contacts hold the displacement rule at its stability
+//    edge (bench/testdata/states/N500_s1, kn 403.5), the controller brings the trajectory
+//    several times closer to that reference;
+//  - in a smooth flow (no contacts) it takes the displacement rule's steps.
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "jamflow/config/scene.hpp"
+#include "jamflow/geometry/lees_edwards.hpp"
+#include "jamflow/particles/lfdem_format.hpp"
+#include "jamflow/simulation/run.hpp"
+
+using namespace jamflow;
+
+namespace {
+
+struct Result {
+  Configuration final;
+  long long steps = 0;
+};
+
+Result run(const std::string& scene_text, const std::vector<std::string>& overrides, const std::string& name) {
+  auto scene = config::scene_from_string(scene_text, overrides);
+  const std::string dir = (std::filesystem::temp_directory_path() / ("jamflow_test_step_control_" + name)).string();
+  std::filesystem::remove_all(dir);
+  simulation::RunOptions o;
+  o.out_dir = dir;
+  o.quiet = true;
+  o.petsc_prefix = "";
+  EXPECT_EQ(simulation::run_scene(MPI_COMM_SELF, scene, o), simulation::kFinished) << name;
+  std::ifstream in(dir + "/summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  return {read_lfdem_configuration(dir + "/final_configuration.dat"), summary.at("steps").get<long long>()};
+}
+
+/// Largest distance between the same particle in two configurations, through the sheared images.
+double max_difference(const Configuration& a, const Configuration& b) {
+  const LeesEdwards le(a.box, a.strain);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const Vec3 r = le.minimum_image(a.position[i], b.position[i]).r;
+    worst = std::max(worst, norm(r));
+  }
+  return worst;
+}
+
+const std::string kStiffState = R"(
+[particles]
+count = 500
+volume_fraction = 0.56
+configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/bench/testdata/states/N500_s1/final_configuration.dat"
+[contact]
+stiffness = "fixed"
+kn = 403.53607
+[shear]
+control = "stress"
+stress = 1.0
+strain = 0.005
+[solver]
+ksp_rtol = 1e-10
+[output]
+data_interval = 0.001
+snapshot_interval = 0
+checkpoint_interval = 0
+)";
+
+}  // namespace
+
+TEST(StepControl, ErrorControllerBringsAStiffStateCloserToTheTightStepReference) {
+  const Result ref = run(kStiffState, {"integrator.disp_max=2.5e-4", "integrator.error_tol=0"}, "stiff_ref");
+  const Result plain = run(kStiffState, {"integrator.error_tol=0"}, "stiff_plain");
+  const Result controlled = run(kStiffState, {"integrator.error_tol=1e-4"}, "stiff_controlled");
+  const double e_plain = max_difference(plain.final, ref.final);
+  const double e_controlled = max_difference(controlled.final, ref.final);
+  // Measured 3.1e-3 and 3.7e-4 a over strain 0.005 (docs/integrator.md).
+  EXPECT_LT(e_controlled, e_plain / 3.0) << "plain " << e_plain << ", controlled " << e_controlled;
+  EXPECT_LT(e_controlled, 1e-3);
+  // The controller pays with shorter steps, but fewer than the reference's.
+  EXPECT_GT(controlled.steps, plain.steps);
+  EXPECT_LT(controlled.steps, ref.steps);
+}
+
+TEST(StepControl, ErrorControllerKeepsTheDisplacementStepsOfASmoothFlow) {
+  const std::string smooth = R"(
+[particles]
+count = 200
+volume_fraction = 0.45
+configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/data/reference/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"
+[shear]
+control = "stress"
+stress = 5.0
+strain = 0.01
+[output]
+data_interval = 0.001
+snapshot_interval = 0
+checkpoint_interval = 0
+)";
+  const Result plain = run(smooth, {"integrator.error_tol=0"}, "smooth_plain");
+  const Result controlled = run(smooth, {"integrator.error_tol=1e-4"}, "smooth_controlled");
+  EXPECT_EQ(controlled.steps, plain.steps);
+}
