@@ -184,7 +184,7 @@ def variants(args):
             per_step.setdefault((name, "2 x 1 (co-run)"), []).append(sum(copies) / len(copies))  # mean copy
             print("co-run copies", [f"{c:.2f}" for c in copies], "ms/step", flush=True)
     header = ["variant", "N", "stress", "ranks", "steps", "cg_per_step", "best_ms_per_step", "spread",
-              "speedup_vs_1_rank", "time_vs_first_variant"]
+              "best_s_per_strain", "speedup_vs_1_rank", "time_vs_first_variant"]
     table = []
     for (name, ranks), times in per_step.items():
         best = min(times)
@@ -192,13 +192,13 @@ def variants(args):
         first = min(per_step[(chosen[0][0], ranks)]) if (chosen[0][0], ranks) in per_step else float("nan")
         steps_, cg = info[(name, ranks)]
         table.append([name, n, stress, ranks, steps_, f"{cg:.1f}", f"{best:.2f}", f"{max(times) / best:.2f}",
-                      f"{one / best:.2f}", f"{best / first:.2f}"])
+                      f"{best * steps_ / args.strain / 1e3:.0f}", f"{one / best:.2f}", f"{best / first:.2f}"])
     variants_text = "; ".join(f"{name}: {', '.join(sets) or 'scene defaults'}" for name, sets in chosen)
     version = binary_version(os.path.join(args.work, f"variant_{chosen[0][0]}_np{args.ranks[0]}"))
     write(args.out, "engine_variants" + args.tag, header, table, commands,
           f"Binary version {version}. phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from "
           f"{start}; overrides for all: {args.set or 'none'}. Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
-          f"(spread = max/min); ms per step of the step loop (no output, no start-up). speedup_vs_1_rank: the "
+          f"(spread = max/min); ms per step of the step loop (no output, no start-up); best_s_per_strain = best ms per step x steps / strain. speedup_vs_1_rank: the "
           f"variant's 1-rank best over this row's best (for the co-run row: one copy alone over one of two "
           f"copies together, the mean of the two copies, i.e. below 1 when the copies slow each other down).")
 

@@ -76,7 +76,7 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.shear.strain, 1.0);
   EXPECT_EQ(s.integrator.method, IntegratorMethod::heun);
   EXPECT_DOUBLE_EQ(s.integrator.disp_max, 1e-3);
-  EXPECT_DOUBLE_EQ(s.integrator.error_tol, 0.0);
+  EXPECT_DOUBLE_EQ(s.integrator.error_tol, 1e-4);
   EXPECT_DOUBLE_EQ(s.integrator.initial_dt, 1e-4);
   EXPECT_DOUBLE_EQ(s.integrator.max_dt, 1.0);
   EXPECT_DOUBLE_EQ(s.neighbour.skin, 0.4);
@@ -96,7 +96,7 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.state.min_rest_time, 10.0);
   EXPECT_DOUBLE_EQ(s.run.wall_limit, 0.0);
   EXPECT_FALSE(s.run.quiet);
-  EXPECT_DOUBLE_EQ(s.solver.ksp_rtol, 1e-6);
+  EXPECT_DOUBLE_EQ(s.solver.ksp_rtol, 1e-4);
   EXPECT_EQ(s.solver.ksp_max_it, 10000);
   EXPECT_EQ(s.solver.petsc_options, "");
   EXPECT_TRUE(petsc_options(s).empty());

@@ -94,7 +94,7 @@ struct Scene {
   struct Integrator {
     IntegratorMethod method = IntegratorMethod::heun;
     double disp_max = 1e-3;          ///< a, largest displacement per step (adaptive dt)
-    double error_tol = 0.0;          ///< a, largest local-error estimate per Heun step; 0 = off
+    double error_tol = 1e-4;         ///< a, largest local-error estimate per Heun step; 0 = off (docs/integrator.md)
     double initial_dt = 1e-4;
     double max_dt = 1.0;
     auto tie() const { return std::tie(method, disp_max, error_tol, initial_dt, max_dt); }
@@ -141,7 +141,7 @@ struct Scene {
     auto tie() const { return std::tie(wall_limit, quiet); }
   };
   struct Solver {
-    double ksp_rtol = 1e-6;          ///< bench/results/speed_vs_local_error_N500.md
+    double ksp_rtol = 1e-4;          ///< docs/integrator.md, "Speed against error"
     int ksp_max_it = 10000;
     int guess_depth = 3;             ///< solutions per slot in the initial-guess projection (docs/solver.md)
     int pc_lag = 2;                  ///< predictor assemblies per preconditioner factorisation (docs/solver.md)

@@ -51,7 +51,7 @@ struct Motion {
 
 /// The scene's [solver] choices that the velocity solve needs (docs/solver.md).
 struct SolverSettings {
-  double rtol = 1e-6;
+  double rtol = 1e-4;
   int max_iterations = 10000;
   int guess_depth = 1;         ///< recent solutions per slot in the initial-guess projection
   int preconditioner_lag = 1;  ///< predictor assemblies served by one factorisation
