@@ -62,6 +62,11 @@ struct Choices<IntegratorMethod> {
   static constexpr std::array<std::pair<IntegratorMethod, const char*>, 2> list{
       {{IntegratorMethod::heun, "heun"}, {IntegratorMethod::euler, "euler"}}};
 };
+template <>
+struct Choices<Preconditioner> {
+  static constexpr std::array<std::pair<Preconditioner, const char*>, 2> list{
+      {{Preconditioner::pbjacobi, "pbjacobi"}, {Preconditioner::icc, "icc"}}};
+};
 
 template <class E>
 std::string name_of(E v) {
@@ -77,6 +82,7 @@ std::string to_string(LubricationModel v) { return name_of(v); }
 std::string to_string(RotationalStresslet v) { return name_of(v); }
 std::string to_string(ShearControl v) { return name_of(v); }
 std::string to_string(IntegratorMethod v) { return name_of(v); }
+std::string to_string(Preconditioner v) { return name_of(v); }
 
 namespace {
 
@@ -412,6 +418,7 @@ std::vector<Field> make_fields() {
       .integer("guess_depth", &S::Solver::guess_depth, "[1, 8]")
       .integer("pc_lag", &S::Solver::pc_lag, "[1, 1000]")
       .real("overlap", &S::Solver::overlap, "[0, 4]")
+      .choice("preconditioner", &S::Solver::preconditioner)
       .text("petsc_options", &S::Solver::petsc_options, "any string");
   return f;
 }
@@ -564,6 +571,9 @@ void check_cross_keys(const Scene& s) {
          format_float(s.integrator.initial_dt) + " is above integrator.max_dt = " +
              format_float(s.integrator.max_dt),
          "(0, 1] and <= integrator.max_dt");
+  if (s.solver.overlap > 0.0 && s.solver.preconditioner != Preconditioner::icc)
+    fail("solver.overlap", format_float(s.solver.overlap) + " needs solver.preconditioner = \"icc\"",
+         "0 with \"pbjacobi\", [0, 4] with \"icc\"");
 }
 
 Scene build_scene(toml::table& root, const std::vector<std::string>& overrides,

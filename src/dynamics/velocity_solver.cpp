@@ -72,6 +72,7 @@ VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const S
   system_.set_max_iterations(settings.max_iterations);
   system_.set_guess_depth(settings.guess_depth);
   system_.set_preconditioner_lag(settings.preconditioner_lag);
+  system_.set_preconditioner(settings.preconditioner);
   overlap_width_ = settings.overlap_width;
 }
 

@@ -74,7 +74,9 @@ void ResistanceSystem::configure_ksp() {
   JF_PETSC(KSPGetPC(ksp_, &pc));
   PCType current = nullptr;
   JF_PETSC(PCGetType(pc, &current));
-  if (any_overlap_) {
+  if (preconditioner_ == Preconditioner::point_block_jacobi) {
+    JF_PETSC(PCSetType(pc, PCPBJACOBI));
+  } else if (any_overlap_) {
     // Basic (symmetric) additive Schwarz on the caller's overlapping blocks; PETSc's own
     // overlap (-pc_asm_overlap) extends them by matrix-graph layers if asked for. An ASM PC
     // that exists already (a retry after a fallback) keeps its settings: PCASM refuses
@@ -233,6 +235,11 @@ void ResistanceSystem::set_rtol(double rtol) {
                                 std::to_string(rtol));
   }
   rtol_ = rtol;
+  configure_ksp();
+}
+
+void ResistanceSystem::set_preconditioner(Preconditioner kind) {
+  preconditioner_ = kind;
   configure_ksp();
 }
 

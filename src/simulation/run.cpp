@@ -122,7 +122,10 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
                   scene_.decomposition.repartition_threshold);
   solver_.emplace(comm_, opt_.petsc_prefix,
                   dynamics::SolverSettings{scene_.solver.ksp_rtol, scene_.solver.ksp_max_it, scene_.solver.guess_depth,
-                                           scene_.solver.pc_lag, scene_.solver.overlap});
+                                           scene_.solver.pc_lag, scene_.solver.overlap,
+                                           scene_.solver.preconditioner == config::Preconditioner::pbjacobi
+                                               ? hydro::ResistanceSystem::Preconditioner::point_block_jacobi
+                                               : hydro::ResistanceSystem::Preconditioner::block_icc});
   dynamics::StepSettings st;
   st.method = scene_.integrator.method;
   st.disp_max = scene_.integrator.disp_max;

@@ -96,6 +96,7 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.state.min_rest_time, 10.0);
   EXPECT_DOUBLE_EQ(s.run.wall_limit, 0.0);
   EXPECT_FALSE(s.run.quiet);
+  EXPECT_EQ(s.solver.preconditioner, Preconditioner::pbjacobi);
   EXPECT_DOUBLE_EQ(s.solver.ksp_rtol, 1e-4);
   EXPECT_EQ(s.solver.ksp_max_it, 10000);
   EXPECT_EQ(s.solver.petsc_options, "");
@@ -367,6 +368,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"initial dt above max dt", "[integrator]\ninitial_dt = 0.5\nmax_dt = 0.1\n" + kStress, {},
                  "scene: integrator.initial_dt: 0.5 is above integrator.max_dt = 0.1; allowed: "
                  "(0, 1] and <= integrator.max_dt"},
+        BadScene{"overlap without the icc preconditioner", "[solver]\noverlap = 1.5\n" + kStress, {},
+                 "scene: solver.overlap: 1.5 needs solver.preconditioner = \"icc\"; allowed: 0 with "
+                 "\"pbjacobi\", [0, 4] with \"icc\""},
+        BadScene{"unknown preconditioner", "[solver]\npreconditioner = \"gamg\"\n" + kStress, {},
+                 "scene: solver.preconditioner: \"gamg\" is not one of the choices; allowed: \"pbjacobi\", "
+                 "\"icc\""},
         BadScene{"negative error tolerance", "[integrator]\nerror_tol = -0.5\n" + kStress, {},
                  "scene: integrator.error_tol: -0.5 is out of range; allowed: [0, 0.1]"},
         BadScene{"transient out of range", "[statistics]\ntransient = 0.99\n" + kStress, {},

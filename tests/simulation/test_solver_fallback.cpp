@@ -27,6 +27,8 @@ volume_fraction = 0.56
 control = "stress"
 stress = 1.0
 strain = 0.05
+[solver]
+preconditioner = "icc"
 [output]
 data_interval = 0.01
 snapshot_interval = 0

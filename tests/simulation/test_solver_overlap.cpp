@@ -27,6 +27,7 @@ control = "stress"
 stress = 1.0
 strain = 0.005
 [solver]
+preconditioner = "icc"
 ksp_rtol = 1e-10
 [output]
 data_interval = 0.005

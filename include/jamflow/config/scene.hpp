@@ -31,12 +31,14 @@ enum class LubricationModel { tangential, normal, none };
 enum class RotationalStresslet { jeffrey, lfdem };
 enum class ShearControl { stress, rate };
 enum class IntegratorMethod { heun, euler };
+enum class Preconditioner { pbjacobi, icc };
 
 std::string to_string(ContactStiffness v);
 std::string to_string(LubricationModel v);
 std::string to_string(RotationalStresslet v);
 std::string to_string(ShearControl v);
 std::string to_string(IntegratorMethod v);
+std::string to_string(Preconditioner v);
 
 /// The whole resolved scene. Defaults are the documented defaults; a default-constructed
 /// Scene is NOT valid on its own (stress control needs shear.stress).
@@ -146,8 +148,9 @@ struct Scene {
     int guess_depth = 3;             ///< solutions per slot in the initial-guess projection (docs/solver.md)
     int pc_lag = 2;                  ///< predictor assemblies per preconditioner factorisation (docs/solver.md)
     double overlap = 0.0;            ///< a; ghost layer in each rank's preconditioner block (docs/solver.md)
+    Preconditioner preconditioner = Preconditioner::pbjacobi;  ///< docs/solver.md, "Default solver and why"
     std::string petsc_options;       ///< passed verbatim to PETSc (see petsc_options())
-    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, overlap, petsc_options); }
+    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, overlap, preconditioner, petsc_options); }
   };
 
   Particles particles;

@@ -58,6 +58,7 @@ struct SolverSettings {
   /// Width (in a) of the layer of neighbouring ghosts that each rank adds to its block of the
   /// preconditioner (additive Schwarz; docs/solver.md, "Overlap"); 0: block Jacobi.
   double overlap_width = 0.0;
+  hydro::ResistanceSystem::Preconditioner preconditioner = hydro::ResistanceSystem::Preconditioner::block_icc;
 };
 
 class VelocitySolver {

@@ -135,6 +135,13 @@ class ResistanceSystem {
   void set_preconditioner_lag(int lag);
   int preconditioner_lag() const { return pc_lag_; }
 
+  // Default preconditioner (options such as -pc_type still win): block Jacobi over the ranks
+  // with ICC(0) on each block (additive Schwarz when overlap blocks are given), the class
+  // default; or point-block Jacobi, the inverse of each particle's 6 x 6 diagonal block,
+  // whose iterations do not depend on the rank count (docs/solver.md).
+  enum class Preconditioner { block_icc, point_block_jacobi };
+  void set_preconditioner(Preconditioner kind);
+
   // Setters; values given through the options database take precedence.
   void set_rtol(double rtol);
   void set_max_iterations(PetscInt max_it);
@@ -180,6 +187,7 @@ class ResistanceSystem {
   std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
   std::vector<std::size_t> row_offset_;  // first structure slot of every local block row
   std::vector<PetscInt> overlap_;        // sorted, unique off-rank blocks of this rank's ASM block
+  Preconditioner preconditioner_ = Preconditioner::block_icc;
   bool any_overlap_ = false;             // some rank has overlap blocks: default PC is ASM
   bool is_sbaij_ = false;
   int fallback_stage_ = 0;    // 0: configured PC; 1: it factors shifted_; 2: point-block Jacobi
