@@ -138,8 +138,8 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rep.seconds_solve += m1.seconds_solve;
     rep.seconds_stress += m1.seconds_stress;
     const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
-    rep.local_error = local_error(st, m0, m1, dt);
-    if (settings_.error_tol > 0.0) {
+    if (settings_.error_tol > 0.0) {  // off: no estimate, no reduction
+      rep.local_error = local_error(st, m0, m1, dt);
       // Elementary controller for a second-order pair (Hairer, Norsett & Wanner I, II.4):
       // dt_next = dt * 0.9 sqrt(tol / err), at least 0.2 dt and at most twice the step the
       // rules chose before an output time shortened it (err ~ dt^2 makes the prediction

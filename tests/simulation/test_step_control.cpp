@@ -54,7 +54,14 @@ double max_difference(const Configuration& a, const Configuration& b) {
   return worst;
 }
 
-const std::string kStiffState = R"(
+/// A stress-controlled scene: `head` (particles, contacts, solver), then shear and quiet output.
+std::string scene(const std::string& head, double stress, double strain) {
+  return head + "\n[shear]\ncontrol = \"stress\"\nstress = " + std::to_string(stress) +
+         "\nstrain = " + std::to_string(strain) +
+         "\n[output]\ndata_interval = 0.001\nsnapshot_interval = 0\ncheckpoint_interval = 0\n";
+}
+
+const std::string kStiffState = scene(R"(
 [particles]
 count = 500
 volume_fraction = 0.56
@@ -62,17 +69,9 @@ configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/bench/testdata/state
 [contact]
 stiffness = "fixed"
 kn = 403.53607
-[shear]
-control = "stress"
-stress = 1.0
-strain = 0.005
 [solver]
 ksp_rtol = 1e-10
-[output]
-data_interval = 0.001
-snapshot_interval = 0
-checkpoint_interval = 0
-)";
+)", 1.0, 0.005);
 
 }  // namespace
 
@@ -82,7 +81,8 @@ TEST(StepControl, ErrorControllerBringsAStiffStateCloserToTheTightStepReference)
   const Result controlled = run(kStiffState, {"integrator.error_tol=1e-4"}, "stiff_controlled");
   const double e_plain = max_difference(plain.final, ref.final);
   const double e_controlled = max_difference(controlled.final, ref.final);
-  // Measured 3.1e-3 and 3.7e-4 a over strain 0.005 (docs/integrator.md).
+  // When this test was written: 3.1e-3 a plain, 3.7e-4 a controlled (the window-end errors of
+  // docs/integrator.md's table are of the same kind, over longer windows).
   EXPECT_LT(e_controlled, e_plain / 3.0) << "plain " << e_plain << ", controlled " << e_controlled;
   EXPECT_LT(e_controlled, 1e-3);
   // The controller pays with shorter steps, but fewer than the reference's.
@@ -91,20 +91,12 @@ TEST(StepControl, ErrorControllerBringsAStiffStateCloserToTheTightStepReference)
 }
 
 TEST(StepControl, ErrorControllerKeepsTheDisplacementStepsOfASmoothFlow) {
-  const std::string smooth = R"(
+  const std::string smooth = scene(R"(
 [particles]
 count = 200
 volume_fraction = 0.45
 configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/data/reference/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"
-[shear]
-control = "stress"
-stress = 5.0
-strain = 0.01
-[output]
-data_interval = 0.001
-snapshot_interval = 0
-checkpoint_interval = 0
-)";
+)", 5.0, 0.01);
   const Result plain = run(smooth, {"integrator.error_tol=0"}, "smooth_plain");
   const Result controlled = run(smooth, {"integrator.error_tol=1e-4"}, "smooth_controlled");
   EXPECT_EQ(controlled.steps, plain.steps);
