@@ -1,7 +1,7 @@
-// solver.overlap (additive Schwarz over a ghost layer, docs/solver.md) changes the
-// preconditioner only: a run must give the block-Jacobi trajectory to solver tolerance, on
-// one rank (where periodic images of a rank's own particles are its only ghosts and must not
-// enter the overlap) and on several.
+// solver.overlap (additive Schwarz over a ghost layer, docs/solver.md) and
+// solver.preconditioner change the preconditioner only: a run must give the block-Jacobi
+// trajectory to solver tolerance, on one rank (where periodic images of a rank's own particles
+// are its only ghosts and must not enter the overlap) and on several.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -17,7 +17,7 @@
 using namespace jamflow;
 
 namespace {
-nlohmann::json run_with_overlap(double overlap, const std::string& name) {
+nlohmann::json run_with(config::Preconditioner pc, double overlap, const std::string& name) {
   auto scene = config::scene_from_string(R"(
 [particles]
 count = 200
@@ -27,13 +27,13 @@ control = "stress"
 stress = 1.0
 strain = 0.005
 [solver]
-preconditioner = "icc"
 ksp_rtol = 1e-10
 [output]
 data_interval = 0.005
 snapshot_interval = 0
 checkpoint_interval = 0
 )");
+  scene.solver.preconditioner = pc;
   scene.solver.overlap = overlap;
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
@@ -49,16 +49,24 @@ checkpoint_interval = 0
 }
 }  // namespace
 
-TEST(SolverOverlap, SameTrajectoryAsBlockJacobiToSolverTolerance) {
-  const auto plain = run_with_overlap(0.0, "plain");
-  const auto overlap = run_with_overlap(1.5, "overlap");
+/// Same steps, and eta_r and rate to 1e-6, on rank 0.
+void expect_same_run(const nlohmann::json& a, const nlohmann::json& b) {
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   if (rank != 0) return;
-  EXPECT_EQ(plain.at("steps").get<int>(), overlap.at("steps").get<int>());
-  const double a = plain.at("eta_r").at("mean").get<double>(), b = overlap.at("eta_r").at("mean").get<double>();
-  EXPECT_LT(std::abs(a - b) / std::abs(a), 1e-6) << a << " vs " << b;
-  const double ra = plain.at("shear_rate").at("mean").get<double>();
-  const double rb = overlap.at("shear_rate").at("mean").get<double>();
-  EXPECT_LT(std::abs(ra - rb) / std::abs(ra), 1e-6) << ra << " vs " << rb;
+  EXPECT_EQ(a.at("steps").get<int>(), b.at("steps").get<int>());
+  for (const char* key : {"eta_r", "shear_rate"}) {
+    const double x = a.at(key).at("mean").get<double>(), y = b.at(key).at("mean").get<double>();
+    EXPECT_LT(std::abs(x - y) / std::abs(x), 1e-6) << key << ": " << x << " vs " << y;
+  }
+}
+
+TEST(SolverOverlap, SameTrajectoryAsBlockJacobiToSolverTolerance) {
+  expect_same_run(run_with(config::Preconditioner::icc, 0.0, "plain"),
+                  run_with(config::Preconditioner::icc, 1.5, "overlap"));
+}
+
+TEST(SolverPreconditioner, PointBlockJacobiGivesTheBlockIccTrajectoryToSolverTolerance) {
+  expect_same_run(run_with(config::Preconditioner::icc, 0.0, "icc"),
+                  run_with(config::Preconditioner::pbjacobi, 0.0, "pbjacobi"));
 }
