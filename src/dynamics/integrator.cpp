@@ -139,12 +139,12 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rep.seconds_stress += m1.seconds_stress;
     const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
     if (settings_.error_tol > 0.0) {  // off: no estimate, no reduction
-      rep.local_error = local_error(st, m0, m1, dt);
+      const double error = local_error(st, m0, m1, dt);
       // Elementary controller for a second-order pair (Hairer, Norsett & Wanner I, II.4):
       // dt_next = dt * 0.9 sqrt(tol / err), at least 0.2 dt and at most twice the step the
       // rules chose before an output time shortened it (err ~ dt^2 makes the prediction
       // of a shortened step as good as any; growth from it is not limited by its length).
-      const double factor = rep.local_error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / rep.local_error) : 2.0;
+      const double factor = error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / error) : 2.0;
       st.dt_error_cap = std::clamp(dt * factor, 0.2 * dt, 2.0 * size.unclipped);
     }
     // Corrector: X = X0 + (D0 + D1)/2 with the affine velocity of D1 taken at the

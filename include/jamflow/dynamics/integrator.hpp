@@ -50,7 +50,6 @@ struct StepReport {
   double dt = 0.0;
   double rate_start = 0.0;  ///< rate at the start of the step (the output rate)
   double d_strain = 0.0;
-  double local_error = 0.0;  ///< a, Heun's embedded estimate (0 for Euler or error_tol = 0)
   int cg_iterations = 0;
   double shear_stress_start = 0.0;  ///< sigma_xy of the start configuration
   bool rebuilt = false;
