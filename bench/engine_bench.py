@@ -5,6 +5,7 @@
   engine_bench.py error  --jamflow J --out bench/results/speed_vs_error [--n 500] [--stress 1]
   engine_bench.py local  --jamflow J --from RUN_DIR [--stress 1] [--strain 0.02] [--set k=v ...] [--variant ...]
   engine_bench.py variants --jamflow J --variant NAME=k=v,k=v ... [--repeats 3] [--corun] [--n 2000] [--ranks 1 2]
+  engine_bench.py compare --pair RUN_A:RUN_B ... [--tag T] [--note TEXT]
 
 `steps`: short stress-controlled runs (phi = 0.56, F_A = 0) from the same initial
 configuration; reports wall time per step and per unit strain, steps per strain, CG
@@ -316,6 +317,27 @@ def error(args):
           f"resolved by this short window.")
 
 
+def compare(args):
+    """Pairs of finished runs, A against B: the largest position difference of their final
+    configurations (max_dx, a), the relative difference of the rate in their first rheology row
+    (the same start configuration, so a measure of the solver's error alone), and each run's
+    mean dt (time / steps)."""
+    header = ["A", "B", "max_dx", "rate_row0_rel_diff", "mean_dt_A", "mean_dt_B"]
+    table = []
+    for pair in args.pair:
+        a, b = pair.split(":")
+        ta, ra = read_run(a)
+        tb, rb = read_run(b)
+        dx = max_displacement_difference(os.path.join(a, "final_configuration.dat"),
+                                         os.path.join(b, "final_configuration.dat"))
+        r0a, r0b = float(ra[0]["rate"]), float(rb[0]["rate"])
+        dt = [float(r[-1]["time"]) / t["steps"] for r, t in ((ra, ta), (rb, tb))]
+        table.append([a, b, f"{dx:.2e}", f"{abs(r0a - r0b) / abs(r0b):.2e}", f"{dt[0]:.3e}", f"{dt[1]:.3e}"])
+        print(table[-1], flush=True)
+    command = "python3 bench/engine_bench.py compare " + " ".join(f"--pair {p}" for p in args.pair)
+    write(args.out, "compare" + args.tag, header, table, [command], args.note or "Pairs of finished runs (A against B).")
+
+
 def self_test():
     """The comparison reads LF_DEM's (x, vorticity, gradient) columns as jamflow's (x, z, y): a
     particle that crossed the gradient boundary, shifted by the Lees-Edwards offset, differs
@@ -345,7 +367,9 @@ if __name__ == "__main__":
         self_test()
         sys.exit(0)
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=["steps", "error", "local", "variants"])
+    p.add_argument("what", choices=["steps", "error", "local", "variants", "compare"])
+    p.add_argument("--pair", action="append", default=[], help="`compare`: RUN_A:RUN_B (finished run folders)")
+    p.add_argument("--note", default="", help="`compare`: the text above the table")
     p.add_argument("--petsc", default="", help="`steps`: PETSc options for every run, e.g. '-pc_type pbjacobi'")
     p.add_argument("--tag", default="", help="`steps`: suffix of the result files (engine_steps<TAG>)")
     p.add_argument("--from", help="`local`, `variants`: a finished run whose final configuration (steady state) "
@@ -355,7 +379,7 @@ if __name__ == "__main__":
                    help="`variants`, `local`: NAME=k=v,k=v (scene overrides); in `local` the first is the reference")
     p.add_argument("--repeats", type=int, default=3, help="`variants`: interleaved repetitions")
     p.add_argument("--corun", action="store_true", help="`variants`: also time two pinned 1-rank copies at once")
-    p.add_argument("--jamflow", required=True)
+    p.add_argument("--jamflow", default="", help="the jamflow executable (every command but `compare`)")
     p.add_argument("--out", default=os.path.join(ROOT, "bench", "results"))
     p.add_argument("--work", default="/tmp/jamflow_bench")
     p.add_argument("--n", type=int, nargs="+", default=[500])
@@ -363,4 +387,6 @@ if __name__ == "__main__":
     p.add_argument("--ranks", type=int, nargs="+", default=[1])
     p.add_argument("--strain", type=float, default=0.1)
     a = p.parse_args()
-    {"steps": steps, "error": error, "local": local, "variants": variants}[a.what](a)
+    if not a.jamflow and a.what != "compare":
+        p.error("--jamflow is required")
+    {"steps": steps, "error": error, "local": local, "variants": variants, "compare": compare}[a.what](a)
