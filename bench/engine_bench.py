@@ -151,6 +151,7 @@ def variants(args):
     base += args.set
     per_step = {}  # (variant, ranks) -> [ms per step of each repetition]
     info, commands = {}, []
+    copies_per_rep = []  # [ms per step of the core-0 copy, of the core-1 copy] of each co-run
 
     def record(key, out, cmd):
         t, _ = read_run(out)
@@ -183,6 +184,7 @@ def variants(args):
                 if cmd not in commands:
                     commands.append(cmd)
             per_step.setdefault((name, "2 x 1 (co-run)"), []).append(sum(copies) / len(copies))  # mean copy
+            copies_per_rep.append(copies)
             print("co-run copies", [f"{c:.2f}" for c in copies], "ms/step", flush=True)
     header = ["variant", "N", "stress", "ranks", "steps", "cg_per_step", "best_ms_per_step", "spread",
               "best_s_per_strain", "speedup_vs_1_rank", "time_vs_first_variant"]
@@ -196,12 +198,36 @@ def variants(args):
                       f"{best * steps_ / args.strain / 1e3:.0f}", f"{one / best:.2f}", f"{best / first:.2f}"])
     variants_text = "; ".join(f"{name}: {', '.join(sets) or 'scene defaults'}" for name, sets in chosen)
     version = binary_version(os.path.join(args.work, f"variant_{chosen[0][0]}_np{args.ranks[0]}"))
-    write(args.out, "engine_variants" + args.tag, header, table, commands,
+    ceiling = ceiling_table(per_step, chosen[0][0], copies_per_rep) if copies_per_rep else ""
+    write(args.out, "engine_variants" + args.tag, header, table, commands, ceiling +
           f"Binary version {version}. phi = 0.56, F_A = 0, N = {n}, sigma = {stress} sigma0, strain {args.strain} from "
           f"{start}; overrides for all: {args.set or 'none'}. Variants: {variants_text}. Best of {args.repeats} interleaved repetitions "
           f"(spread = max/min); ms per step of the step loop (no output, no start-up); best_s_per_strain = best ms per step x steps / strain. speedup_vs_1_rank: the "
           f"variant's 1-rank best over this row's best (for the co-run row: one copy alone over one of two "
           f"copies together, the mean of the two copies, i.e. below 1 when the copies slow each other down).")
+
+
+def ceiling_table(per_step, name, copies_per_rep):
+    """Markdown: per repetition, the first variant's 2-rank speed-up against what the two cores
+    could give at that moment.
+
+    A 2-rank run with balanced work goes at the pace of the slower core, so within one
+    repetition its best possible time is (the slower co-run copy) / 2 and its ceiling is
+    2 x (1-rank time) / (slower copy). This VM's cores differ in speed by up to 30 %, and
+    which one is slower changes within minutes; the mean of the copies (the co-run row of the
+    main table) hides that, the slower copy does not."""
+    one, two = per_step.get((name, "1"), []), per_step.get((name, "2"), [])
+    lines = [f"Two-rank ceiling per repetition (variant {name}; times in ms per step; ceiling = 2 x 1-rank / "
+             "slower co-run copy; a balanced 2-rank run cannot beat it; efficiency = speed-up / ceiling):", "",
+             "| repetition | 1 rank | 2 ranks | speed-up | co-run core 0 | co-run core 1 | ceiling | efficiency |",
+             "|---|---|---|---|---|---|---|---|"]
+    for k, copies in enumerate(copies_per_rep):
+        if k >= len(one) or k >= len(two):
+            break
+        speedup, ceil = one[k] / two[k], 2.0 * one[k] / max(copies)
+        lines.append(f"| {k + 1} | {one[k]:.2f} | {two[k]:.2f} | {speedup:.2f} | {copies[0]:.2f} | {copies[1]:.2f} | "
+                     f"{ceil:.2f} | {speedup / ceil:.2f} |")
+    return "\n".join(lines) + "\n\n"
 
 
 def read_positions(path):

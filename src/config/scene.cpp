@@ -68,6 +68,12 @@ struct Choices<Preconditioner> {
       {{Preconditioner::pbjacobi, "pbjacobi"}, {Preconditioner::icc, "icc"}}};
 };
 
+template <>
+struct Choices<Balance> {
+  static constexpr std::array<std::pair<Balance, const char*>, 2> list{
+      {{Balance::particles, "particles"}, {Balance::time, "time"}}};
+};
+
 template <class E>
 std::string name_of(E v) {
   for (const auto& [value, name] : Choices<E>::list)
@@ -83,6 +89,7 @@ std::string to_string(RotationalStresslet v) { return name_of(v); }
 std::string to_string(ShearControl v) { return name_of(v); }
 std::string to_string(IntegratorMethod v) { return name_of(v); }
 std::string to_string(Preconditioner v) { return name_of(v); }
+std::string to_string(Balance v) { return name_of(v); }
 
 namespace {
 
@@ -392,7 +399,10 @@ std::vector<Field> make_fields() {
       .real("max_dt", &S::Integrator::max_dt, "(0, 1e6]");
   section(f, "neighbour", &S::neighbour).real("skin", &S::Neighbour::skin, "(0, 2]");
   section(f, "decomposition", &S::decomposition)
-      .real("repartition_threshold", &S::Decomposition::repartition_threshold, "[1, 100]");
+      .real("repartition_threshold", &S::Decomposition::repartition_threshold, "[1, 100]")
+      .choice("balance", &S::Decomposition::balance)
+      .integer("balance_interval", &S::Decomposition::balance_interval, "[1, 1000000000]")
+      .real("balance_threshold", &S::Decomposition::balance_threshold, "[1, 10]");
   section(f, "output", &S::output)
       .real("data_interval", &S::Output::data_interval, "(0, 1e6]")
       .real("snapshot_interval", &S::Output::snapshot_interval, ">= 0")

@@ -27,20 +27,27 @@ void Domain::distribute(const Configuration& config, ParticleStore& store, const
   store.n_owned = store.size();
 }
 
+double Domain::owned_over_target(std::size_t n_owned) const {
+  // Equal shares: max/mean of the owned counts. Otherwise the same against each rank's target.
+  const int rank = decomposition_.rank(), size = decomposition_.size();
+  const double share = shares_.empty() ? 1.0 / size : shares_[rank];
+  return parallel::load_imbalance(comm_, static_cast<double>(n_owned) / (share * size));
+}
+
 RebuildReport Domain::rebuild(const LeesEdwards& le, ParticleStore& store, ContactBook& contacts,
                               const neighbour::PairRange& range, Repartition policy) {
   RebuildReport rep;
   double t0 = MPI_Wtime();
   auto moved = parallel::migrate(decomposition_, store);
   contacts.follow_migration(comm_, moved, store);
-  rep.imbalance = parallel::load_imbalance(comm_, static_cast<double>(store.n_owned));
+  rep.imbalance = owned_over_target(store.n_owned);
   if (policy == Repartition::always ||
       (policy == Repartition::on_imbalance && rep.imbalance > repartition_threshold_)) {
-    decomposition_.partition(decomposition_.count_per_column(store.position, store.n_owned));
+    decomposition_.partition(decomposition_.count_per_column(store.position, store.n_owned), shares_);
     moved = parallel::migrate(decomposition_, store);
     contacts.follow_migration(comm_, moved, store);
     rep.repartitioned = true;
-    rep.imbalance = parallel::load_imbalance(comm_, static_cast<double>(store.n_owned));
+    rep.imbalance = owned_over_target(store.n_owned);
   }
   halo_ = parallel::HaloPlan::build(decomposition_, store, list_.list_range());
   double t1 = MPI_Wtime();

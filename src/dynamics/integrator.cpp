@@ -55,6 +55,19 @@ void Integrator::initialise_contacts(SimulationState& st) {
   pairs::update_contacts(p, st.particles, {}, {}, 0.0, none, st.contacts, model_);
 }
 
+void Integrator::enable_time_balance(int interval, double threshold) {
+  balancer_.emplace(domain_.comm(), interval, threshold);
+}
+
+bool Integrator::rebalance_due(double local_seconds, std::size_t n_owned) {
+  if (!balancer_) return false;
+  balancer_->record(local_seconds, static_cast<double>(n_owned));
+  std::vector<double> shares = balancer_->check();  // collective every interval-th step
+  if (shares.empty()) return false;
+  domain_.set_shares(std::move(shares));
+  return true;
+}
+
 StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const std::vector<pairs::PairState>& p,
                                const std::vector<Vec3>& vs, double max_d_strain) const {
   double local[2] = {0.0, 0.0}, global[2] = {0.0, 0.0};
@@ -95,6 +108,7 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   rep.shear_stress_start = m0.shear_stress;
   rep.cg_iterations += m0.cg_iterations;
   rep.seconds_assembly += m0.seconds_assembly;
+  rep.seconds_local += m0.seconds_local;
   rep.seconds_solve += m0.seconds_solve;
   rep.seconds_stress += m0.seconds_stress;
   const std::vector<Vec3> vs0 = surface_velocities(p0, s, m0);
@@ -135,6 +149,7 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     check_finite(domain_.comm(), m1, s.n_owned);
     rep.cg_iterations += m1.cg_iterations;
     rep.seconds_assembly += m1.seconds_assembly;
+    rep.seconds_local += m1.seconds_local;
     rep.seconds_solve += m1.seconds_solve;
     rep.seconds_stress += m1.seconds_stress;
     const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
@@ -178,10 +193,13 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     tracker.add(i, step_displacement[i] - Vec3{d_strain * x0[i].y, 0.0, 0.0});
   tracker.add_strain(d_strain);
   rep.max_overlap = check_overlaps(*final_pairs);
-  if (domain_.needs_rebuild()) {
+  rep.seconds_local += rep.seconds_pairs;
+  const bool rebalance = rebalance_due(rep.seconds_local, s.n_owned);
+  if (rebalance || domain_.needs_rebuild()) {
     const double tr = MPI_Wtime();
-    const RebuildReport rr = rebuild(st);
+    const RebuildReport rr = rebuild(st, rebalance ? Repartition::always : Repartition::on_imbalance);
     rep.rebuilt = true;
+    rep.rebalanced = rebalance;
     rep.seconds_rebuild = MPI_Wtime() - tr;
     rep.seconds_halo += rr.seconds_halo;
     rep.seconds_neighbour += rr.seconds_neighbour;

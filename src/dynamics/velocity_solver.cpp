@@ -90,8 +90,10 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
                              const ShearDrive& drive, double volume, stress::StressBreakdown* breakdown) {
   Motion mo;
   double t0 = MPI_Wtime();
-  assembler_.assemble(system_, s, ps, m.drag);
+  assembler_.fill(s, ps, m.drag);
   const pairs::ForceTerms f = pairs::evaluate_forces(s, ps, contacts, m);
+  mo.seconds_local = MPI_Wtime() - t0;
+  assembler_.submit(system_);
   const std::size_t n6 = 6 * s.n_owned;
   double t1 = MPI_Wtime();
   mo.seconds_assembly = t1 - t0;

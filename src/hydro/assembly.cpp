@@ -52,6 +52,13 @@ void ResistanceAssembler::prepare(const ResistanceSystem& sys, const ParticleSto
 
 void ResistanceAssembler::assemble(ResistanceSystem& sys, const ParticleStore& s,
                                    const std::vector<pairs::PairState>& ps, double drag) {
+  fill(s, ps, drag);
+  submit(sys);
+}
+
+void ResistanceAssembler::submit(ResistanceSystem& sys) const { sys.assemble_all(values_); }
+
+void ResistanceAssembler::fill(const ParticleStore& s, const std::vector<pairs::PairState>& ps, double drag) {
   std::fill(values_.begin(), values_.end(), 0.0);
   auto add = [this](std::size_t slot, const Block6& b) {
     double* v = values_.data() + 36 * slot;
@@ -79,7 +86,6 @@ void ResistanceAssembler::assemble(ResistanceSystem& sys, const ParticleStore& s
       add(slot_ji_[k], b.ji);
     }
   }
-  sys.assemble_all(values_);
 }
 
 void assemble_resistance(ResistanceSystem& sys, const ParticleStore& s, const std::vector<pairs::PairState>& ps,

@@ -43,10 +43,10 @@ std::vector<int> ColumnDecomposition::count_per_column(const std::vector<Vec3>& 
   return counts;
 }
 
-void ColumnDecomposition::partition(const std::vector<int>& local_counts) {
+void ColumnDecomposition::partition(const std::vector<int>& local_counts, const std::vector<double>& shares) {
   std::vector<int> global(grid_.count(), 0);
   MPI_Allreduce(local_counts.data(), global.data(), grid_.count(), MPI_INT, MPI_SUM, comm_);
-  if (rank_ == 0) owner_ = partition_columns(grid_, global, size_);
+  if (rank_ == 0) owner_ = partition_columns(grid_, global, size_, shares);
   MPI_Bcast(owner_.data(), grid_.count(), MPI_INT, 0, comm_);
 }
 
@@ -95,16 +95,33 @@ double load_imbalance(MPI_Comm comm, double local_load) {
 
 namespace {
 
-/// Contiguous stripes of columns in row-major order with equal weight: the fallback.
-std::vector<int> stripe_partition(const std::vector<int>& weights, int nparts) {
+/// Contiguous stripes of columns in row-major order, part p taking shares[p] of the weight:
+/// the fallback.
+std::vector<int> stripe_partition(const std::vector<int>& weights, const std::vector<double>& shares) {
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0) + weights.size();
+  const int nparts = static_cast<int>(shares.size());
   std::vector<int> part(weights.size(), 0);
-  double acc = 0.0;
+  double acc = 0.0, bound = shares[0];
+  int p = 0;
   for (std::size_t c = 0; c < weights.size(); ++c) {
-    part[c] = std::min(nparts - 1, static_cast<int>(acc / total * nparts));
+    while (p < nparts - 1 && acc / total >= bound) bound += shares[++p];
+    part[c] = p;
     acc += weights[c] + 1.0;
   }
   return part;
+}
+
+/// Equal shares when none are given; otherwise `shares`, checked and normalised.
+std::vector<double> target_shares(const std::vector<double>& shares, int nparts) {
+  if (shares.empty()) return std::vector<double>(nparts, 1.0 / nparts);
+  if (static_cast<int>(shares.size()) != nparts)
+    throw std::invalid_argument("partition: expected one share per part");
+  const double sum = std::accumulate(shares.begin(), shares.end(), 0.0);
+  for (double x : shares)
+    if (!(x > 0.0) || !std::isfinite(x)) throw std::invalid_argument("partition: shares must be positive");
+  std::vector<double> out(shares);
+  for (double& x : out) x /= sum;
+  return out;
 }
 
 bool every_part_used(const std::vector<int>& part, int nparts) {
@@ -115,9 +132,12 @@ bool every_part_used(const std::vector<int>& part, int nparts) {
 
 }  // namespace
 
-std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int>& weights, int nparts) {
+std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int>& weights, int nparts,
+                                   const std::vector<double>& shares) {
   const int nc = grid.count();
   if (nparts <= 1) return std::vector<int>(nc, 0);
+  std::vector<real_t> tpwgts;
+  for (double x : target_shares(shares, nparts)) tpwgts.push_back(static_cast<real_t>(x));
   if (nc < nparts) {
     // Fewer columns than ranks: some ranks own nothing (correct, but wasteful).
     std::vector<int> part(nc);
@@ -146,10 +166,11 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
   options[METIS_OPTION_SEED] = 20191;  // deterministic partitions
   options[METIS_OPTION_CONTIG] = 0;
   const int status = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(),
-                                         nullptr, nullptr, &np, nullptr, nullptr, options, &objval,
+                                         nullptr, nullptr, &np, tpwgts.data(), nullptr, options, &objval,
                                          part.data());
   std::vector<int> result(part.begin(), part.end());
-  if (status != METIS_OK || !every_part_used(result, nparts)) return stripe_partition(weights, nparts);
+  if (status != METIS_OK || !every_part_used(result, nparts))
+    return stripe_partition(weights, target_shares(shares, nparts));
   return result;
 }
 

@@ -43,7 +43,8 @@ struct Paths {
 struct Timings {
   double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
   double halo = 0, neighbour = 0, startup = 0;
-  long long steps = 0, cg_iterations = 0, rebuilds = 0;
+  double local = 0;  ///< work without communication (StepReport::seconds_local)
+  long long steps = 0, cg_iterations = 0, rebuilds = 0, rebalances = 0;
   void add(const dynamics::StepReport& r) {
     halo += r.seconds_halo;
     neighbour += r.seconds_neighbour;
@@ -51,10 +52,12 @@ struct Timings {
     solve += r.seconds_solve;
     stress += r.seconds_stress;
     pairs += r.seconds_pairs;
+    local += r.seconds_local;
     rebuild += r.seconds_rebuild;
     ++steps;
     cg_iterations += r.cg_iterations;
     rebuilds += r.rebuilt ? 1 : 0;
+    rebalances += r.rebalanced ? 1 : 0;
   }
 };
 
@@ -132,6 +135,8 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   st.error_tol = scene_.integrator.error_tol;
   st.max_dt = scene_.integrator.max_dt;
   integrator_.emplace(*domain_, *solver_, model_, st);
+  if (scene_.decomposition.balance == config::Balance::time)
+    integrator_->enable_time_balance(scene_.decomposition.balance_interval, scene_.decomposition.balance_threshold);
   domain_->distribute(config, state_.particles, owners);
   integrator_->rebuild(state_, owners.empty() ? dynamics::Repartition::on_imbalance : dynamics::Repartition::never);
   FlowStateCriteria c;
@@ -436,32 +441,36 @@ void Run::gather_rank_loads() {
   const std::vector<double> mine = {static_cast<double>(state_.particles.n_owned),
                                     static_cast<double>(state_.particles.n_ghost()),
                                     timings_.assembly, timings_.solve, timings_.pairs, timings_.stress,
-                                    timings_.halo, timings_.neighbour};
+                                    timings_.halo, timings_.neighbour, timings_.local};
   rank_loads_.assign(root() ? mine.size() * size_ : 0, 0.0);
   MPI_Gather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, rank_loads_.data(),
              static_cast<int>(mine.size()), MPI_DOUBLE, 0, comm_);
 }
 
 nlohmann::json Run::rank_loads_json() const {
-  // Load imbalance = max / mean over ranks, of the owned particles and of the busy time
-  // (the phases that scale with the particles a rank owns).
-  constexpr std::size_t kFields = 8;
+  // Load imbalance = max / mean over ranks, of the owned particles, of the busy time (the
+  // phases that scale with the particles a rank owns; it includes the waits inside them) and
+  // of the local work (no communication inside: unequal values mean unequal loads or cores).
+  constexpr std::size_t kFields = 9;
   nlohmann::json per_rank = nlohmann::json::array();
-  double owned_max = 0, owned_sum = 0, busy_max = 0, busy_sum = 0;
+  double owned_max = 0, owned_sum = 0, busy_max = 0, busy_sum = 0, local_max = 0, local_sum = 0;
   for (int r = 0; r < size_; ++r) {
     const double* v = rank_loads_.data() + r * kFields;
     const double busy = v[2] + v[3] + v[4] + v[5] + v[6];
     per_rank.push_back({{"owned", v[0]}, {"ghosts", v[1]},
                         {"seconds", {{"assembly", v[2]}, {"solve", v[3]}, {"pairs", v[4]}, {"stress", v[5]},
-                                     {"halo", v[6]}, {"neighbour", v[7]}}}});
+                                     {"halo", v[6]}, {"neighbour", v[7]}, {"local", v[8]}}}});
     owned_max = std::max(owned_max, v[0]);
     owned_sum += v[0];
     busy_max = std::max(busy_max, busy);
     busy_sum += busy;
+    local_max = std::max(local_max, v[8]);
+    local_sum += v[8];
   }
+  auto max_over_mean = [this](double max, double sum) { return sum > 0 ? max * size_ / sum : 1.0; };
   return {{"per_rank", per_rank},
-          {"imbalance", {{"owned", owned_sum > 0 ? owned_max * size_ / owned_sum : 1.0},
-                         {"busy", busy_sum > 0 ? busy_max * size_ / busy_sum : 1.0}}}};
+          {"imbalance", {{"owned", max_over_mean(owned_max, owned_sum)}, {"busy", max_over_mean(busy_max, busy_sum)},
+                         {"local", max_over_mean(local_max, local_sum)}}}};
 }
 
 void Run::write_outputs(FlowState state, const Configuration& final_config) {
@@ -500,6 +509,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   nlohmann::json t = {{"steps", timings_.steps},
                       {"cg_iterations", timings_.cg_iterations},
                       {"rebuilds", timings_.rebuilds},
+                      {"rebalances", timings_.rebalances},
                       {"preconditioner_fallbacks", solver_->system().preconditioner_fallbacks()},
                       {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
                                    {"solve", timings_.solve}, {"stress", timings_.stress},

@@ -164,6 +164,33 @@ TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
   }
 }
 
+TEST(LoadBalance, TimeBalancedRunRepartitionsAndAgreesWithOneRankToSolverTolerance) {
+  // decomposition.balance = "time" moves particles between ranks by measured speed; with
+  // threshold 1 it repartitions at every check. Physics must not notice: the rows agree with
+  // a one-rank run to solver tolerance, as in OneRankAndAllRanksAgreeToSolverTolerance.
+  if (world_size() < 2) GTEST_SKIP() << "needs at least 2 ranks";
+  const std::string one = scratch("balance_one"), all = scratch("balance_all");
+  auto scene = reference_scene({"shear.strain=0.004", "lubrication.drag=1", "decomposition.balance=\"time\"",
+                                "decomposition.balance_interval=3", "decomposition.balance_threshold=1"});
+  if (world_rank() == 0) {
+    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  if (world_rank() != 0) return;
+  const auto t = nlohmann::json::parse(slurp(all + "/timings.json"));
+  EXPECT_GT(t.at("rebalances").get<int>(), 0);
+  double owned = 0;
+  for (const auto& r : t.at("per_rank")) owned += r.at("owned").get<double>();
+  EXPECT_EQ(owned, 200.0);
+  const auto r1 = read_rows(one), rn = read_rows(all);
+  ASSERT_EQ(r1.size(), rn.size());
+  for (std::size_t k = 0; k < r1.size(); ++k) {
+    EXPECT_LT(rel(rn[k].rate, r1[k].rate), 1e-6) << "row " << k;
+    EXPECT_LT(rel(rn[k].eta_r, r1[k].eta_r), 1e-6) << "row " << k;
+  }
+}
+
 TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
   // timings.json's per-rank owned counts partition the N particles; every rank of a
   // multi-rank run holds ghosts (the halo of a periodic box), and the imbalance is max/mean.

@@ -32,6 +32,8 @@ enum class RotationalStresslet { jeffrey, lfdem };
 enum class ShearControl { stress, rate };
 enum class IntegratorMethod { heun, euler };
 enum class Preconditioner { pbjacobi, icc };
+/// What the rank partition balances: owned particles (deterministic) or measured speed.
+enum class Balance { particles, time };
 
 std::string to_string(ContactStiffness v);
 std::string to_string(LubricationModel v);
@@ -39,6 +41,7 @@ std::string to_string(RotationalStresslet v);
 std::string to_string(ShearControl v);
 std::string to_string(IntegratorMethod v);
 std::string to_string(Preconditioner v);
+std::string to_string(Balance v);
 
 /// The whole resolved scene. Defaults are the documented defaults; a default-constructed
 /// Scene is NOT valid on its own (stress control needs shear.stress).
@@ -107,7 +110,10 @@ struct Scene {
   };
   struct Decomposition {
     double repartition_threshold = 1.2;  ///< max/mean load that triggers repartitioning
-    auto tie() const { return std::tie(repartition_threshold); }
+    Balance balance = Balance::particles;  ///< "time": shares by measured speed (not bitwise reproducible)
+    int balance_interval = 200;            ///< steps between speed comparisons (balance = "time")
+    double balance_threshold = 1.05;       ///< max/mean local-work time that triggers a repartition
+    auto tie() const { return std::tie(repartition_threshold, balance, balance_interval, balance_threshold); }
   };
   struct Output {
     double data_interval = 0.01;         ///< strain between rheology rows

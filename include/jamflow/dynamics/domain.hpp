@@ -21,7 +21,7 @@ enum class Repartition { on_imbalance, always, never };
 
 struct RebuildReport {
   bool repartitioned = false;
-  double imbalance = 1.0;      ///< max/mean owned particles after the rebuild
+  double imbalance = 1.0;      ///< max over ranks of owned / target particles after the rebuild
   std::size_t ghosts = 0;      ///< ghosts on this rank
   std::size_t pairs = 0;       ///< pairs in this rank's list
   double seconds_neighbour = 0.0, seconds_halo = 0.0;
@@ -41,6 +41,10 @@ class Domain {
   /// list and block numbering, and reset the displacement tracker.
   RebuildReport rebuild(const LeesEdwards& le, ParticleStore& store, ContactBook& contacts,
                         const neighbour::PairRange& range, Repartition policy = Repartition::on_imbalance);
+
+  /// Fractions of the particles each rank should own at the next repartition (every rank
+  /// passes the same; empty = equal). Also the reference of the imbalance test.
+  void set_shares(std::vector<double> shares) { shares_ = std::move(shares); }
 
   /// Forward owned state (positions, velocities) to the ghosts.
   void forward_state(ParticleStore& store) const { halo_.forward_state(store); }
@@ -65,12 +69,16 @@ class Domain {
   int generation() const { return generation_; }
 
  private:
+  /// Collective: max/mean over ranks of owned particles / target share.
+  double owned_over_target(std::size_t n_owned) const;
+
   MPI_Comm comm_;
   parallel::ColumnDecomposition decomposition_;
   parallel::HaloPlan halo_;
   neighbour::VerletList list_;
   neighbour::DisplacementTracker tracker_;
   double repartition_threshold_;
+  std::vector<double> shares_;  ///< target particle fraction per rank (empty: equal)
   std::vector<std::int64_t> block_index_;
   std::int64_t first_block_ = 0, n_global_ = 0;
   int generation_ = 0;

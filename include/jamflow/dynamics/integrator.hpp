@@ -6,12 +6,14 @@
 #include <mpi.h>
 
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "jamflow/config/scene.hpp"
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/dynamics/velocity_solver.hpp"
+#include "jamflow/parallel/balance.hpp"
 
 namespace jamflow::dynamics {
 
@@ -58,6 +60,9 @@ struct StepReport {
          seconds_rebuild = 0.0;
   double seconds_halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
   double seconds_neighbour = 0.0;  ///< neighbour search of the rebuilds (part of seconds_rebuild)
+  /// This rank's work without communication (pair states, matrix blocks, forces).
+  double seconds_local = 0.0;
+  bool rebalanced = false;  ///< the step ended with a repartition by measured speed
 };
 
 /// The step a rule chose, and the step it would have chosen without an output time to hit.
@@ -72,6 +77,9 @@ class Integrator {
 
   /// Collective: rebuild ownership, ghosts, pairs and the matrix structure.
   RebuildReport rebuild(SimulationState& state, Repartition policy = Repartition::on_imbalance);
+  /// Repartition by measured speed (decomposition.balance = "time"): every `interval` steps
+  /// the ranks compare their local-work times and repartition when max/mean > `threshold`.
+  void enable_time_balance(int interval, double threshold);
   /// Start contacts for every touching pair of the current configuration (t = 0).
   void initialise_contacts(SimulationState& state);
 
@@ -98,7 +106,11 @@ class Integrator {
   std::vector<pairs::PairState> cached_pairs_;  ///< pair states of the current configuration
   bool cached_valid_ = false;
   double cached_kn_ = 0.0;
+  std::optional<parallel::TimeBalancer> balancer_;
 
+  /// Collective when a balancer is set: record the step's local work; true if the ranks
+  /// should repartition now (the new shares are then set on the domain).
+  bool rebalance_due(double local_seconds, std::size_t n_owned);
   std::vector<pairs::PairState> pair_states(const SimulationState& state) const;
   double check_overlaps(const std::vector<pairs::PairState>& p) const;
   StepSize choose_dt(const SimulationState& state, const Motion& m, const std::vector<pairs::PairState>& p,

@@ -44,6 +44,9 @@ struct Motion {
   std::vector<Vec3> u, w;
   int cg_iterations = 0;
   double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0;
+  /// Part of seconds_assembly without communication (matrix blocks and forces): what the
+  /// time balancer compares between ranks.
+  double seconds_local = 0.0;
   /// sigma_xy (in sigma0) that the velocities produce; in stress control it equals the
   /// target to solver tolerance. NaN in rate control without a breakdown.
   double shear_stress = 0.0;

@@ -25,8 +25,13 @@ class ResistanceAssembler {
   /// `list` is the pair list the pair states will be evaluated from (same order).
   void prepare(const ResistanceSystem& system, const ParticleStore& store, const std::vector<neighbour::Pair>& list,
                const std::vector<char>& in_matrix, const std::vector<std::int64_t>& block_index);
+  /// fill() then submit().
   void assemble(ResistanceSystem& system, const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
                 double drag);
+  /// The blocks of every owned row from the pair states, locally (no communication).
+  void fill(const ParticleStore& store, const std::vector<pairs::PairState>& pairs, double drag);
+  /// Hand the filled values to the matrix (collective: ends the assembly).
+  void submit(ResistanceSystem& system) const;
 
  private:
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);

@@ -35,8 +35,9 @@ class ColumnDecomposition {
 
   /// Repartition with METIS from the global per-column particle counts (collective:
   /// `local_counts` are this rank's counts per column, summed over ranks). Deterministic:
-  /// METIS runs on rank 0 with a fixed seed and the result is broadcast.
-  void partition(const std::vector<int>& local_counts);
+  /// METIS runs on rank 0 with a fixed seed and the result is broadcast. `shares`: the
+  /// fraction of the particles each rank should own (empty: equal; every rank passes the same).
+  void partition(const std::vector<int>& local_counts, const std::vector<double>& shares = {});
 
   /// Partition from a whole configuration that every rank holds (counted once, on rank 0).
   /// Collective.
@@ -84,7 +85,9 @@ double load_imbalance(MPI_Comm comm, double local_load);
 /// Pure, serial partitioner (used by `partition` on rank 0 and by the scaling predictor):
 /// parts per column for `nparts` parts from per-column weights, METIS k-way on the
 /// periodic column graph; falls back to contiguous stripes when METIS leaves a part empty
-/// or there are fewer columns than parts... in which case some parts stay empty.
-std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int>& weights, int nparts);
+/// or there are fewer columns than parts... in which case some parts stay empty. `shares`:
+/// target fraction of the weight per part (METIS tpwgts; normalised; empty = equal parts).
+std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int>& weights, int nparts,
+                                   const std::vector<double>& shares = {});
 
 }  // namespace jamflow::parallel
