@@ -112,7 +112,7 @@ struct Scene {
     double repartition_threshold = 1.2;  ///< max/mean load that triggers repartitioning
     Balance balance = Balance::particles;  ///< "time": shares by measured speed (not bitwise reproducible)
     int balance_interval = 200;            ///< steps between speed comparisons (balance = "time")
-    double balance_threshold = 1.05;       ///< max/mean local-work time that triggers a repartition
+    double balance_threshold = 1.1;        ///< max/mean local-work time that triggers a repartition
     auto tie() const { return std::tie(repartition_threshold, balance, balance_interval, balance_threshold); }
   };
   struct Output {
