@@ -397,7 +397,9 @@ std::vector<Field> make_fields() {
       .real("error_tol", &S::Integrator::error_tol, "[0, 0.1]")
       .real("initial_dt", &S::Integrator::initial_dt, "(0, 1]")
       .real("max_dt", &S::Integrator::max_dt, "(0, 1e6]");
-  section(f, "neighbour", &S::neighbour).real("skin", &S::Neighbour::skin, "(0, 2]");
+  section(f, "neighbour", &S::neighbour)
+      .real("skin", &S::Neighbour::skin, "(0, 2]")
+      .real("matrix_margin", &S::Neighbour::matrix_margin, "(0, 2]");
   section(f, "decomposition", &S::decomposition)
       .real("repartition_threshold", &S::Decomposition::repartition_threshold, "[1, 100]")
       .choice("balance", &S::Decomposition::balance)
@@ -581,6 +583,10 @@ void check_cross_keys(const Scene& s) {
          format_float(s.integrator.initial_dt) + " is above integrator.max_dt = " +
              format_float(s.integrator.max_dt),
          "(0, 1] and <= integrator.max_dt");
+  if (s.neighbour.matrix_margin > s.neighbour.skin)
+    fail("neighbour.matrix_margin",
+         format_float(s.neighbour.matrix_margin) + " is above neighbour.skin = " + format_float(s.neighbour.skin),
+         "(0, 2] and <= neighbour.skin");
   if (s.solver.overlap > 0.0 && s.solver.preconditioner != Preconditioner::icc)
     fail("solver.overlap", format_float(s.solver.overlap) + " needs solver.preconditioner = \"icc\"",
          "0 with \"pbjacobi\", [0, 4] with \"icc\"");

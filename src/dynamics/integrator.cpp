@@ -39,10 +39,34 @@ RebuildReport Integrator::rebuild(SimulationState& st, Repartition policy) {
   cached_valid_ = false;
   RebuildReport r = domain_.rebuild(st.le, st.particles, st.contacts,
                                     [this](double a, double b) { return model_.pair_range(a, b); }, policy);
-  in_matrix_ = pairs::matrix_pairs(st.le, st.particles, domain_.pairs(), model_, domain_.list().skin());
-  solver_.set_structure(domain_, st.particles, in_matrix_);
+  double a_max = 0.0;
+  for (std::size_t i = 0; i < st.particles.size(); ++i) a_max = std::max(a_max, st.particles.radius[i]);
+  MPI_Allreduce(MPI_IN_PLACE, &a_max, 1, MPI_DOUBLE, MPI_MAX, domain_.comm());
+  structure_range_ = model_.lubrication_range(a_max, a_max);
+  draw_structure(st, true);
   r.seconds_neighbour = MPI_Wtime() - t0 - r.seconds_halo;
   return r;
+}
+
+double Integrator::matrix_margin() const {
+  const double skin = domain_.list().skin();
+  return settings_.matrix_margin > 0.0 ? std::min(settings_.matrix_margin, skin) : skin;
+}
+
+void Integrator::draw_structure(SimulationState& st, bool renumbered) {
+  in_matrix_ = pairs::matrix_pairs(st.le, st.particles, domain_.pairs(), model_, matrix_margin());
+  solver_.set_structure(domain_, st.particles, in_matrix_, renumbered);
+  structure_tracker_.reset(st.particles.n_owned);
+}
+
+bool Integrator::structure_exhausted() const {
+  const double margin = matrix_margin();
+  if (margin >= domain_.list().skin()) return false;  // the list rebuild comes first
+  // Slack: one step changes a separation by at most (2 + range) disp_max (each particle moves
+  // <= disp_max non-affinely, and the strain of a step is <= disp_max); twice that.
+  const double slack = 2.0 * (2.0 + structure_range_ + margin) * settings_.disp_max;
+  return neighbour::shell_exhausted(structure_tracker_.global_max_displacement(domain_.comm()),
+                                    structure_tracker_.abs_strain(), structure_range_, margin, slack);
 }
 
 std::vector<pairs::PairState> Integrator::pair_states(const SimulationState& st) const {
@@ -189,9 +213,13 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
 
   // Non-affine displacement since the list build bounds how far pairs moved.
   auto& tracker = domain_.tracker();
-  for (std::size_t i = 0; i < s.n_owned; ++i)
-    tracker.add(i, step_displacement[i] - Vec3{d_strain * x0[i].y, 0.0, 0.0});
+  for (std::size_t i = 0; i < s.n_owned; ++i) {
+    const Vec3 nonaffine = step_displacement[i] - Vec3{d_strain * x0[i].y, 0.0, 0.0};
+    tracker.add(i, nonaffine);
+    structure_tracker_.add(i, nonaffine);
+  }
   tracker.add_strain(d_strain);
+  structure_tracker_.add_strain(d_strain);
   rep.max_overlap = check_overlaps(*final_pairs);
   rep.seconds_local += rep.seconds_pairs;
   const bool rebalance = rebalance_due(rep.seconds_local, s.n_owned);
@@ -203,10 +231,18 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rep.seconds_rebuild = MPI_Wtime() - tr;
     rep.seconds_halo += rr.seconds_halo;
     rep.seconds_neighbour += rr.seconds_neighbour;
-  } else if (settings_.method == config::IntegratorMethod::heun) {
-    cached_pairs_ = std::move(p2);
-    cached_valid_ = true;
-    cached_kn_ = model_.contact.kn;
+  } else {
+    if (structure_exhausted()) {
+      const double tr = MPI_Wtime();
+      draw_structure(st, false);  // the pair states stay valid: same list, same numbering
+      rep.restructured = true;
+      rep.seconds_rebuild = MPI_Wtime() - tr;
+    }
+    if (settings_.method == config::IntegratorMethod::heun) {
+      cached_pairs_ = std::move(p2);
+      cached_valid_ = true;
+      cached_kn_ = model_.contact.kn;
+    }
   }
   return rep;
 }

@@ -76,13 +76,14 @@ VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const S
   overlap_width_ = settings.overlap_width;
 }
 
-void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix) {
+void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix,
+                                   bool renumbered) {
   const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
   system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols,
                         overlap_blocks(d, s, overlap_width_));
   assembler_.prepare(system_, s, d.pairs(), in_matrix, d.block_index());
-  // The numbering changed with the rebuild: old solutions are no longer good guesses.
-  system_.clear_warm_starts();
+  // A rebuild may renumber the particles: old solutions are then no guesses.
+  if (renumbered) system_.clear_warm_starts();
 }
 
 Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std::vector<pairs::PairState>& ps,

@@ -110,11 +110,13 @@ void VerletList::build(const LeesEdwards& le, const ParticleStore& s, const Pair
   });
 }
 
+bool shell_exhausted(double d, double abs_strain, double range, double shell, double slack) {
+  return 2.0 * d + abs_strain * (range + 2.0 * d) >= shell - slack;
+}
+
 bool VerletList::needs_rebuild(double d, double abs_strain) const {
-  // Rebuild a little early: the bound must still hold after the NEXT step, whose pair states
-  // are evaluated before this test runs again (a step moves particles by about disp_max).
-  const double margin = 0.05 * skin_;
-  return 2.0 * d + abs_strain * (max_range_ + 2.0 * d) >= skin_ - margin;
+  // A step moves particles by about disp_max: 5 % of the skin is ample slack.
+  return shell_exhausted(d, abs_strain, max_range_, skin_, 0.05 * skin_);
 }
 
 void DisplacementTracker::reset(std::size_t n_owned) {

@@ -44,7 +44,7 @@ struct Timings {
   double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
   double halo = 0, neighbour = 0, startup = 0;
   double local = 0;  ///< work without communication (StepReport::seconds_local)
-  long long steps = 0, cg_iterations = 0, rebuilds = 0, rebalances = 0;
+  long long steps = 0, cg_iterations = 0, rebuilds = 0, rebalances = 0, restructures = 0;
   void add(const dynamics::StepReport& r) {
     halo += r.seconds_halo;
     neighbour += r.seconds_neighbour;
@@ -58,6 +58,7 @@ struct Timings {
     cg_iterations += r.cg_iterations;
     rebuilds += r.rebuilt ? 1 : 0;
     rebalances += r.rebalanced ? 1 : 0;
+    restructures += r.restructured ? 1 : 0;
   }
 };
 
@@ -134,6 +135,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   st.disp_max = scene_.integrator.disp_max;
   st.error_tol = scene_.integrator.error_tol;
   st.max_dt = scene_.integrator.max_dt;
+  st.matrix_margin = scene_.neighbour.matrix_margin;
   integrator_.emplace(*domain_, *solver_, model_, st);
   if (scene_.decomposition.balance == config::Balance::time)
     integrator_->enable_time_balance(scene_.decomposition.balance_interval, scene_.decomposition.balance_threshold);
@@ -510,6 +512,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"cg_iterations", timings_.cg_iterations},
                       {"rebuilds", timings_.rebuilds},
                       {"rebalances", timings_.rebalances},
+                      {"restructures", timings_.restructures},
                       {"preconditioner_fallbacks", solver_->system().preconditioner_fallbacks()},
                       {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
                                    {"solve", timings_.solve}, {"stress", timings_.stress},

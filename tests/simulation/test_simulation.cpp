@@ -191,6 +191,33 @@ TEST(LoadBalance, TimeBalancedRunRepartitionsAndAgreesWithOneRankToSolverToleran
   }
 }
 
+TEST(MatrixStructure, ANarrowMarginRestructuresAndGivesTheFullSkinTrajectory) {
+  // neighbour.matrix_margin only decides which zero blocks the resistance matrix stores and
+  // when its structure is redrawn; a pair entering lubrication range outside the structure
+  // would throw. A narrow margin must redraw the structure during the run and give the
+  // trajectory of the full-skin structure (redrawn only at list rebuilds) to solver tolerance.
+  const std::string narrow = scratch("margin_narrow"), full = scratch("margin_full");
+  const std::vector<std::string> common = {"shear.strain=0.008", "lubrication.drag=1"};
+  auto with = [&](const std::string& margin) {
+    auto o = common;
+    o.push_back("neighbour.matrix_margin=" + margin);
+    return reference_scene(o);
+  };
+  ASSERT_EQ(run(MPI_COMM_WORLD, with("0.03"), narrow), simulation::kFinished);
+  ASSERT_EQ(run(MPI_COMM_WORLD, with("0.4"), full), simulation::kFinished);
+  if (world_rank() != 0) return;
+  const auto tn = nlohmann::json::parse(slurp(narrow + "/timings.json"));
+  const auto tf = nlohmann::json::parse(slurp(full + "/timings.json"));
+  EXPECT_GT(tn.at("restructures").get<int>(), 0);
+  EXPECT_EQ(tf.at("restructures").get<int>(), 0);
+  const auto rn = read_rows(narrow), rf = read_rows(full);
+  ASSERT_EQ(rn.size(), rf.size());
+  for (std::size_t k = 0; k < rn.size(); ++k) {
+    EXPECT_LT(rel(rn[k].rate, rf[k].rate), 1e-6) << "row " << k;
+    EXPECT_LT(rel(rn[k].eta_r, rf[k].eta_r), 1e-6) << "row " << k;
+  }
+}
+
 TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
   // timings.json's per-rank owned counts partition the N particles; every rank of a
   // multi-rank run holds ghosts (the halo of a periodic box), and the imbalance is max/mean.

@@ -2,7 +2,9 @@
 // ICC(1) without a shift meets an indefinite pivot on this N = 500 scene within ~80 steps
 // (KSP_DIVERGED_INDEFINITE_PC, seen in practice); the solver redoes the solve with a fallback
 // (the factorisation of R + 0.05 diag(R), then point-block Jacobi) until the next
-// neighbour-list rebuild and the run finishes.
+// neighbour-list rebuild and the run finishes. The matrix keeps the zero blocks of the whole
+// list skin here (neighbour.matrix_margin = skin): the incomplete factor's fill pattern
+// includes stored zero blocks, and this breakdown was seen with that structure.
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <petscsys.h>
@@ -29,6 +31,8 @@ stress = 1.0
 strain = 0.05
 [solver]
 preconditioner = "icc"
+[neighbour]
+matrix_margin = 0.4   # the structure of the breakdown seen: ICC's fill follows the stored (zero) blocks
 [output]
 data_interval = 0.01
 snapshot_interval = 0

@@ -106,7 +106,8 @@ struct Scene {
   };
   struct Neighbour {
     double skin = 0.4;               ///< a
-    auto tie() const { return std::tie(skin); }
+    double matrix_margin = 0.1;      ///< a; zero blocks kept beyond the lubrication range (<= skin)
+    auto tie() const { return std::tie(skin, matrix_margin); }
   };
   struct Decomposition {
     double repartition_threshold = 1.2;  ///< max/mean load that triggers repartitioning

@@ -38,6 +38,10 @@ struct StepSettings {
   double error_tol = 0.0;
   double max_dt = 1.0;
   double overlap_limit = 0.3;  ///< a; a larger overlap stops the run (blow-up)
+  /// a; the resistance matrix holds a (zero) block for every listed pair within the
+  /// lubrication range plus this margin, and is restructured (same numbering) when a pair may
+  /// have crossed it. <= 0 or >= the list skin: the skin (restructured at list rebuilds only).
+  double matrix_margin = 0.0;
 };
 
 /// Instantaneous observables of a configuration, reduced over ranks.
@@ -63,6 +67,7 @@ struct StepReport {
   /// This rank's work without communication (pair states, matrix blocks, forces).
   double seconds_local = 0.0;
   bool rebalanced = false;  ///< the step ended with a repartition by measured speed
+  bool restructured = false;  ///< the step ended with a new matrix structure (same list)
 };
 
 /// The step a rule chose, and the step it would have chosen without an output time to hit.
@@ -107,6 +112,14 @@ class Integrator {
   bool cached_valid_ = false;
   double cached_kn_ = 0.0;
   std::optional<parallel::TimeBalancer> balancer_;
+  neighbour::DisplacementTracker structure_tracker_;  ///< motion since the matrix structure was drawn
+  double structure_range_ = 0.0;  ///< largest lubrication range (global)
+
+  double matrix_margin() const;
+  /// Matrix pairs for the current configuration and list; the structure handed to the solver.
+  void draw_structure(SimulationState& state, bool renumbered);
+  /// Collective: whether a pair may have entered lubrication range from outside the structure.
+  bool structure_exhausted() const;
 
   /// Collective when a balancer is set: record the step's local work; true if the ranks
   /// should repartition now (the new shares are then set on the domain).

@@ -70,7 +70,10 @@ class VelocitySolver {
   VelocitySolver(MPI_Comm comm, const std::string& petsc_prefix, const SolverSettings& settings);
 
   /// Declare the matrix structure for the current pair list (call after every rebuild).
-  void set_structure(const Domain& domain, const ParticleStore& store, const std::vector<char>& in_matrix);
+  /// `renumbered`: the particles' block numbering changed (a rebuild), so earlier solutions
+  /// are no guesses any more; false for a new structure over the same numbering.
+  void set_structure(const Domain& domain, const ParticleStore& store, const std::vector<char>& in_matrix,
+                     bool renumbered = true);
 
   /// Solve at the current configuration. `breakdown`, if given, receives the stress split
   /// by its producers (costs one extra solve per force kind).

@@ -50,6 +50,13 @@ class VerletList {
 };
 
 /// Per-particle non-affine displacement since the last list build (owned particles).
+/// Whether a pair may have crossed a shell of width `shell` beyond `range` since the shell was
+/// drawn, when no particle moved more than d non-affinely and the box sheared by |strain|:
+/// a separation changed by at most 2d + |strain| (range + 2d) on the way in (affine motion
+/// changes it by strain r_y, with |r_y| <= the separation). True `slack` (a length) early,
+/// because the next step's pair states are evaluated before the test runs again.
+bool shell_exhausted(double d, double abs_strain, double range, double shell, double slack);
+
 class DisplacementTracker {
  public:
   void reset(std::size_t n_owned);
