@@ -5,6 +5,7 @@
 #include <mpi.h>
 #include <petscsys.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -116,9 +117,19 @@ int force_profile_command(double attraction, double debye, double smoothing, dou
   return 0;
 }
 
+/// Open MPI's shared-memory transport (vader) sends a message above its eager limit (4 KB by
+/// default) by rendezvous: the send completes only once the receiver has entered MPI, so
+/// each ghost exchange of a CG iteration (16-17 KB per rank at N = 2000 on 2 ranks) becomes a
+/// two-way synchronisation of the ranks. With the limit at 32 KB the sender copies the
+/// message out and goes on; the 2-rank step was 1-13 % faster in each of 5 interleaved
+/// repetitions (bench/results/mpi_eager_limit.md). Only a default: a value in the environment
+/// (or `mpirun --mca btl_vader_eager_limit N`, which sets it) wins; other MPIs ignore it.
+void set_mpi_transport_defaults() { setenv("OMPI_MCA_btl_vader_eager_limit", "32768", /*overwrite=*/0); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  set_mpi_transport_defaults();  // before MPI is initialised (by PetscInitialize)
   // Split argv at `--`: what follows belongs to PETSc.
   std::vector<std::string> petsc_args;
   int cli_argc = argc;
