@@ -38,7 +38,10 @@ import sys
 
 
 def run(jamflow, ranks, out, sets, petsc=(), prefix=(), wait=True):
-    cmd = list(prefix) + ([jamflow] if ranks == 1 else ["mpiexec", "--oversubscribe", "-np", str(ranks), jamflow])
+    # Ranks bound one per core when they fit (Open MPI's own default, which --oversubscribe
+    # would switch off); more ranks than cores only oversubscribed.
+    placement = ["--bind-to", "core"] if ranks <= (os.cpu_count() or 1) else ["--oversubscribe"]
+    cmd = list(prefix) + ([jamflow] if ranks == 1 else ["mpiexec", *placement, "-np", str(ranks), jamflow])
     cmd += ["run", os.path.join(ROOT, "scenes", "validation.toml"), "--out", out, "--quiet"]
     for s in sets:
         cmd += ["--set", s]
