@@ -165,6 +165,9 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
   METIS_SetDefaultOptions(options);
   options[METIS_OPTION_SEED] = 20191;  // deterministic partitions
   options[METIS_OPTION_CONTIG] = 0;
+  // Load imbalance tolerance 1 % (METIS default 3 %): at 2 ranks a 3 % heavier rank sets the
+  // pace of every CG iteration; columns hold ~10 particles, so 1 % is reachable.
+  options[METIS_OPTION_UFACTOR] = 10;
   const int status = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(),
                                          nullptr, nullptr, &np, tpwgts.data(), nullptr, options, &objval,
                                          part.data());
