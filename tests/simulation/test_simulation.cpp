@@ -76,6 +76,16 @@ int run(MPI_Comm comm, const config::Scene& scene, const std::string& dir) {
 
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
+/// The rheology rows of two runs: same count, rate and eta_r to 1e-6 (solver tolerance).
+void expect_same_rows(const std::string& dir, const std::string& reference_dir) {
+  const auto a = read_rows(dir), ref = read_rows(reference_dir);
+  ASSERT_EQ(a.size(), ref.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_LT(rel(a[k].rate, ref[k].rate), 1e-6) << "row " << k;
+    EXPECT_LT(rel(a[k].eta_r, ref[k].eta_r), 1e-6) << "row " << k;
+  }
+}
+
 }  // namespace
 
 TEST(LfdemReference, StressControlledRunMatchesPublishedValues) {
@@ -183,12 +193,7 @@ TEST(LoadBalance, TimeBalancedRunRepartitionsAndAgreesWithOneRankToSolverToleran
   double owned = 0;
   for (const auto& r : t.at("per_rank")) owned += r.at("owned").get<double>();
   EXPECT_EQ(owned, 200.0);
-  const auto r1 = read_rows(one), rn = read_rows(all);
-  ASSERT_EQ(r1.size(), rn.size());
-  for (std::size_t k = 0; k < r1.size(); ++k) {
-    EXPECT_LT(rel(rn[k].rate, r1[k].rate), 1e-6) << "row " << k;
-    EXPECT_LT(rel(rn[k].eta_r, r1[k].eta_r), 1e-6) << "row " << k;
-  }
+  expect_same_rows(all, one);
 }
 
 TEST(MatrixStructure, ANarrowMarginRestructuresAndGivesTheFullSkinTrajectory) {
@@ -210,12 +215,7 @@ TEST(MatrixStructure, ANarrowMarginRestructuresAndGivesTheFullSkinTrajectory) {
   const auto tf = nlohmann::json::parse(slurp(full + "/timings.json"));
   EXPECT_GT(tn.at("restructures").get<int>(), 0);
   EXPECT_EQ(tf.at("restructures").get<int>(), 0);
-  const auto rn = read_rows(narrow), rf = read_rows(full);
-  ASSERT_EQ(rn.size(), rf.size());
-  for (std::size_t k = 0; k < rn.size(); ++k) {
-    EXPECT_LT(rel(rn[k].rate, rf[k].rate), 1e-6) << "row " << k;
-    EXPECT_LT(rel(rn[k].eta_r, rf[k].eta_r), 1e-6) << "row " << k;
-  }
+  expect_same_rows(narrow, full);
 }
 
 TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
