@@ -323,7 +323,15 @@ bool ResistanceSystem::set_structure(PetscInt n_local_blocks, PetscInt first_glo
     return false;
   }
 
-  const bool sizes_changed = n_local_blocks != n_local_blocks_ || n_global != n_global_blocks_;
+  // Collective: every rank must drop its warm starts together. A rank that kept its history
+  // while another dropped it would skip (or alone enter) the guess's reduction, and it would
+  // keep PETSc's inner communicator alive while the others free it, so that the next MatCreate
+  // duplicates the communicator on some ranks only (a deadlock seen with 3 ranks when a
+  // repartition left one rank's size unchanged).
+  int size_changed_here = (n_local_blocks != n_local_blocks_ || n_global != n_global_blocks_) ? 1 : 0;
+  int size_changed_anywhere = 0;
+  MPI_Allreduce(&size_changed_here, &size_changed_anywhere, 1, MPI_INT, MPI_MAX, comm_);
+  const bool sizes_changed = size_changed_anywhere != 0;
   n_local_blocks_ = n_local_blocks;
   n_global_blocks_ = n_global;
   first_block_ = first_global_block;
