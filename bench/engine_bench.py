@@ -216,7 +216,7 @@ def ceiling_table(per_step, name, copies_per_rep):
 
     A 2-rank run with balanced work goes at the pace of the slower core, so within one
     repetition its best possible time is (the slower co-run copy) / 2 and its ceiling is
-    2 x (1-rank time) / (slower copy). This VM's cores differ in speed by up to 30 %, and
+    2 x (1-rank time) / (slower copy). This VM's cores differ in speed by up to 1.4x, and
     which one is slower changes within minutes; the mean of the copies (the co-run row of the
     main table) hides that, the slower copy does not."""
     one, two = per_step.get((name, "1"), []), per_step.get((name, "2"), [])

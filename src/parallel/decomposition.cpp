@@ -136,8 +136,8 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
                                    const std::vector<double>& shares) {
   const int nc = grid.count();
   if (nparts <= 1) return std::vector<int>(nc, 0);
-  std::vector<real_t> tpwgts;
-  for (double x : target_shares(shares, nparts)) tpwgts.push_back(static_cast<real_t>(x));
+  const std::vector<double> target = target_shares(shares, nparts);
+  std::vector<real_t> tpwgts(target.begin(), target.end());
   if (nc < nparts) {
     // Fewer columns than ranks: some ranks own nothing (correct, but wasteful).
     std::vector<int> part(nc);
@@ -173,7 +173,7 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
                                          part.data());
   std::vector<int> result(part.begin(), part.end());
   if (status != METIS_OK || !every_part_used(result, nparts))
-    return stripe_partition(weights, target_shares(shares, nparts));
+    return stripe_partition(weights, target);
   return result;
 }
 

@@ -77,8 +77,8 @@ int run(MPI_Comm comm, const config::Scene& scene, const std::string& dir) {
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 /// The rheology rows of two runs: same count, rate and eta_r to 1e-6 (solver tolerance).
-void expect_same_rows(const std::string& dir, const std::string& reference_dir) {
-  const auto a = read_rows(dir), ref = read_rows(reference_dir);
+void expect_same_rows(const std::vector<simulation::RheologyRow>& a,
+                      const std::vector<simulation::RheologyRow>& ref) {
   ASSERT_EQ(a.size(), ref.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_LT(rel(a[k].rate, ref[k].rate), 1e-6) << "row " << k;
@@ -165,12 +165,10 @@ TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
   ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
   if (world_rank() == 0) {
     const auto r1 = read_rows(one), rn = read_rows(all);
+    expect_same_rows(rn, r1);
     ASSERT_EQ(r1.size(), rn.size());
-    for (std::size_t k = 0; k < r1.size(); ++k) {
-      EXPECT_LT(rel(rn[k].rate, r1[k].rate), 1e-6) << "row " << k;
-      EXPECT_LT(rel(rn[k].eta_r, r1[k].eta_r), 1e-6) << "row " << k;
+    for (std::size_t k = 0; k < r1.size(); ++k)
       EXPECT_LT(std::abs(rn[k].N2 - r1[k].N2), 1e-6 * std::abs(r1[k].stress)) << "row " << k;
-    }
   }
 }
 
@@ -193,7 +191,7 @@ TEST(LoadBalance, TimeBalancedRunRepartitionsAndAgreesWithOneRankToSolverToleran
   double owned = 0;
   for (const auto& r : t.at("per_rank")) owned += r.at("owned").get<double>();
   EXPECT_EQ(owned, 200.0);
-  expect_same_rows(all, one);
+  expect_same_rows(read_rows(all), read_rows(one));
 }
 
 TEST(MatrixStructure, ANarrowMarginRestructuresAndGivesTheFullSkinTrajectory) {
@@ -215,7 +213,7 @@ TEST(MatrixStructure, ANarrowMarginRestructuresAndGivesTheFullSkinTrajectory) {
   const auto tf = nlohmann::json::parse(slurp(full + "/timings.json"));
   EXPECT_GT(tn.at("restructures").get<int>(), 0);
   EXPECT_EQ(tf.at("restructures").get<int>(), 0);
-  expect_same_rows(narrow, full);
+  expect_same_rows(read_rows(narrow), read_rows(full));
 }
 
 TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {

@@ -49,7 +49,6 @@ class VerletList {
   std::vector<Pair> pairs_;
 };
 
-/// Per-particle non-affine displacement since the last list build (owned particles).
 /// Whether a pair may have crossed a shell of width `shell` beyond `range` since the shell was
 /// drawn, when no particle moved more than d non-affinely and the box sheared by |strain|:
 /// a separation changed by at most 2d + |strain| (range + 2d) on the way in (affine motion
@@ -57,6 +56,7 @@ class VerletList {
 /// because the next step's pair states are evaluated before the test runs again.
 bool shell_exhausted(double d, double abs_strain, double range, double shell, double slack);
 
+/// Per-particle non-affine displacement since the last list build (owned particles).
 class DisplacementTracker {
  public:
   void reset(std::size_t n_owned);
