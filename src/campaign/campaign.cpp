@@ -36,8 +36,11 @@ void print_plan(const CampaignSpec& spec, const std::vector<Point>& points, cons
   for (std::size_t i = 0; i < points.size(); ++i) {
     const StartMode mode = start_mode(run_dir(spec, points[i]));
     out << points[i].folder << "  [" << mode_name(mode) << "]";
-    if (points[i].previous) out << "  after " << points[points[i].previous.value()].folder;
-    if (mode != StartMode::skip) out << "  " << join(point_command(spec, points, i, mode, ro));
+    if (points[i].previous) {
+      out << "  after " << points[points[i].previous.value()].folder;
+      if (spec.continue_from == ContinueFrom::last_flowing) out << " (from the last flowing point below)";
+    }
+    if (mode != StartMode::skip) out << "  " << join(point_command(spec, points, i, mode, ro, points[i].previous));
     out << '\n';
   }
 }

@@ -215,15 +215,18 @@ class Pool {
     PointStatus& s = status_[i];
     io::ensure_directory(dir);
     StartMode mode = start_mode(dir);
+    std::vector<std::string> flow_states;
+    for (const auto& st : status_) flow_states.push_back(st.flow_state);
+    const std::optional<std::size_t> source = continuation_source(spec_, points_, i, flow_states);
+    s.continued_from = source ? points_[*source].folder : "";
     if (mode == StartMode::fresh) {
       io::write_file_atomically((fs::path(dir) / "scene.toml").string(), config::to_toml(scenes_[i]));
-      if (points_[i].previous &&
-          !file_exists(final_configuration_path(run_dir(spec_, points_[*points_[i].previous])))) {
+      if (source && !file_exists(final_configuration_path(run_dir(spec_, points_[*source])))) {
         finish_with(i, PointState::failed, "continuation source has no final_configuration.dat");
         return;
       }
     }
-    const auto argv = point_command(spec_, points_, i, mode, opts_);
+    const auto argv = point_command(spec_, points_, i, mode, opts_, source);
     const pid_t pid = spawn(argv, (fs::path(dir) / "run.log").string());
     ++s.attempts;
     if (pid < 0) {
@@ -328,6 +331,7 @@ class Pool {
       p["wall_seconds"] = s.wall_seconds;
       p["attempts"] = s.attempts;
       p["flow_state"] = s.flow_state;
+      if (!s.continued_from.empty()) p["continued_from"] = s.continued_from;
       if (!s.message.empty()) p["message"] = s.message;
       list.push_back(p);
     }
@@ -371,7 +375,8 @@ std::string run_dir(const CampaignSpec& spec, const Point& point) {
 }
 
 std::vector<std::string> point_command(const CampaignSpec& spec, const std::vector<Point>& points,
-                                       std::size_t index, StartMode mode, const RunnerOptions& opts) {
+                                       std::size_t index, StartMode mode, const RunnerOptions& opts,
+                                       std::optional<std::size_t> source) {
   std::vector<std::string> argv;
   if (!opts.mpirun.empty()) {
     argv.push_back(opts.mpirun);
@@ -388,8 +393,7 @@ std::vector<std::string> point_command(const CampaignSpec& spec, const std::vect
   }
   argv.push_back((fs::path(dir) / "scene.toml").string());
   for (const auto& set : point.sets) argv.insert(argv.end(), {"--set", set});
-  if (point.previous)
-    argv.insert(argv.end(), {"--continue-from", run_dir(spec, points.at(*point.previous))});
+  if (source) argv.insert(argv.end(), {"--continue-from", run_dir(spec, points.at(*source))});
   argv.insert(argv.end(), {"--out", dir, "--quiet"});
   if (!opts.petsc_options.empty()) {
     argv.push_back("--");

@@ -380,10 +380,19 @@ CampaignSpec campaign_from_string(const std::string& text, const std::string& ca
   }
 
   if (const toml::table* options = table_in(root, "options")) {
-    check_keys(*options, "options", {"continuation"});
+    check_keys(*options, "options", {"continuation", "continue_from"});
     if (const toml::node* n = options->get("continuation")) {
       if (!n->is_boolean()) fail("options.continuation", "expected a boolean, got " + describe(*n), "true, false");
       spec.continuation = n->as_boolean()->get();
+    }
+    if (const toml::node* n = options->get("continue_from")) {
+      const std::string allowed = "\"previous\", \"last_flowing\"";
+      if (!n->is_string()) fail("options.continue_from", "expected a string, got " + describe(*n), allowed);
+      const std::string v = n->as_string()->get();
+      if (v == "previous") spec.continue_from = ContinueFrom::previous;
+      else if (v == "last_flowing") spec.continue_from = ContinueFrom::last_flowing;
+      else fail("options.continue_from", "unknown value \"" + v + "\"", allowed);
+      if (!spec.continuation) fail("options.continue_from", "needs continuation = true", "continuation = true");
     }
   }
   if (spec.continuation) {
@@ -431,6 +440,19 @@ std::vector<Point> expand_points(const CampaignSpec& spec) {
   }
   return points;
 }
+
+std::optional<std::size_t> continuation_source(const CampaignSpec& spec, const std::vector<Point>& points,
+                                               std::size_t index,
+                                               const std::vector<std::string>& flow_states) {
+  std::optional<std::size_t> k = points.at(index).previous;
+  if (spec.continue_from == ContinueFrom::previous) return k;
+  // A lower point that arrested (shear_jammed, unyielded) would hand its arrest upward; the
+  // run above restarts from the last configuration that flowed instead.
+  while (k && flow_states.at(*k) != "flowing") k = points.at(*k).previous;
+  return k;
+}
+
+std::string to_string(ContinueFrom c) { return c == ContinueFrom::previous ? "previous" : "last_flowing"; }
 
 std::vector<std::string> point_overrides(const CampaignSpec& spec, const Point& point) {
   std::vector<std::string> all = spec.fixed;

@@ -138,6 +138,7 @@ std::map<std::string, std::string> template_variables(const CampaignSpec& spec,
       {"ACCOUNT_LINE", directive(kind, "account", "-A", c.account)},
       {"MODULE_LINES", modules},
       {"LAUNCHER", c.launcher.empty() ? default_launcher(kind, ranks_per_job) : c.launcher},
+      {"CONTINUE_FROM", to_string(spec.continue_from)},
   };
   return v;
 }

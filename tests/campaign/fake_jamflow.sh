@@ -6,6 +6,7 @@
 #   FAKE_JAMFLOW_FAIL=pattern   exit 3 with a diagnosis on stderr
 #   FAKE_JAMFLOW_STOP=pattern   fresh run: write checkpoint.h5, exit 4 (wall-clock limit)
 #   FAKE_JAMFLOW_SLEEP=seconds  sleep before finishing (default 0.2)
+#   FAKE_JAMFLOW_JAM=pattern    finish with state "shear_jammed" (else "flowing")
 #   FAKE_JAMFLOW_LOG=file       append "start|end NAME MODE ARGS" lines (MODE fresh|restart)
 # Finishing writes DIR/final_configuration.dat and then DIR/summary.json (via rename).
 # A particles.configuration override must name an existing file, and --continue-from a folder
@@ -68,9 +69,11 @@ if [ "$mode" = fresh ] && [ -n "${FAKE_JAMFLOW_STOP:-}" ] && [[ "$name" == *"$FA
   log end
   exit 4
 fi
+state=flowing
+if [ -n "${FAKE_JAMFLOW_JAM:-}" ] && [[ "$name" == *"$FAKE_JAMFLOW_JAM"* ]]; then state=shear_jammed; fi
 echo "fake configuration of $name" > "$dir/final_configuration.dat"
 cat > "$dir/summary.json.tmp" <<JSON
-{"state": "flowing", "stress": ${stress:-1}, "eta_r": {"mean": 10, "stderr": 1},
+{"state": "$state", "stress": ${stress:-1}, "eta_r": {"mean": 10, "stderr": 1},
  "scene": {"particles": {"volume_fraction": $phi}, "attraction": {"contact_force": $fa}}}
 JSON
 mv "$dir/summary.json.tmp" "$dir/summary.json"

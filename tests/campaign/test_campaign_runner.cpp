@@ -60,9 +60,11 @@ class FakeEnv {
     ::setenv("FAKE_JAMFLOW_SLEEP", sleep, 1);
     ::unsetenv("FAKE_JAMFLOW_FAIL");
     ::unsetenv("FAKE_JAMFLOW_STOP");
+    ::unsetenv("FAKE_JAMFLOW_JAM");
   }
   ~FakeEnv() {
-    for (const char* v : {"FAKE_JAMFLOW_LOG", "FAKE_JAMFLOW_SLEEP", "FAKE_JAMFLOW_FAIL", "FAKE_JAMFLOW_STOP"})
+    for (const char* v : {"FAKE_JAMFLOW_LOG", "FAKE_JAMFLOW_SLEEP", "FAKE_JAMFLOW_FAIL", "FAKE_JAMFLOW_STOP",
+                          "FAKE_JAMFLOW_JAM"})
       ::unsetenv(v);
   }
 };
@@ -215,6 +217,40 @@ continuation = true
   EXPECT_EQ(status["phi0.58_stress1"]["state"], "failed");
   EXPECT_EQ(status["phi0.58_stress10"]["state"], "blocked");
   EXPECT_EQ(start.count("phi0.58_stress10"), 0u);
+}
+
+// The continue-from source of each started point, from the fake engine's log ("" = own scene).
+std::map<std::string, std::string> continued_from(const std::vector<LogLine>& log) {
+  std::map<std::string, std::string> from;
+  for (const auto& l : log) {
+    if (l.event != "start") continue;
+    const auto at = l.args.find("--continue-from ");
+    from[l.folder] = at == std::string::npos ? "" : fs::path(l.args.substr(at + 16)).filename().string();
+  }
+  return from;
+}
+
+TEST(CampaignRunner, LastFlowingContinuationStepsOverAnArrestedPoint) {
+  const auto dir = scratch_dir("last_flowing");
+  const auto campaign = write_campaign(dir, "lastflow", R"(
+[sweep]
+"shear.stress" = [0.1, 1, 2, 5]
+[options]
+continuation = true
+continue_from = "last_flowing"
+)");
+  FakeEnv env(dir / "fake.log", "0.05");
+  ::setenv("FAKE_JAMFLOW_JAM", "stress1", 1);
+  std::ostringstream out;
+  EXPECT_EQ(campaign_command(options_for(campaign, 2, out)), 0) << out.str();
+  const auto from = continued_from(read_log(dir / "fake.log"));
+  EXPECT_EQ(from.at("stress0.1"), "");
+  EXPECT_EQ(from.at("stress1"), "stress0.1");
+  EXPECT_EQ(from.at("stress2"), "stress0.1");  // not the jammed stress1
+  EXPECT_EQ(from.at("stress5"), "stress2");
+  auto status = by_folder(status_of(dir / "runs"));
+  EXPECT_EQ(status["stress1"]["flow_state"], "shear_jammed");
+  EXPECT_EQ(status["stress2"]["continued_from"], "stress0.1");
 }
 
 TEST(CampaignRunner, DryRunPrintsThePlanAndRunsNothing) {

@@ -128,6 +128,12 @@ TEST(CampaignSpec, OtherErrors) {
   EXPECT_NE(error_of("cont", "[sweep]\n\"particles.seed\" = [1, 2]\n[options]\ncontinuation = true\n").find("options.continuation"),
             std::string::npos);
   EXPECT_NE(error_of("unknown", "[options]\nfoo = 1\n").find("options.foo"), std::string::npos);
+  const std::string stress_sweep = "[sweep]\n\"shear.stress\" = [1, 2]\n[options]\n";
+  EXPECT_NE(error_of("from_value", stress_sweep + "continuation = true\ncontinue_from = \"lowest\"\n")
+                .find("options.continue_from: unknown value \"lowest\"; allowed: \"previous\", \"last_flowing\""),
+            std::string::npos);
+  EXPECT_NE(error_of("from_alone", stress_sweep + "continue_from = \"last_flowing\"\n").find("needs continuation = true"),
+            std::string::npos);
   EXPECT_NE(error_of("empty", "[sweep]\n\"shear.stress\" = []\n").find("sweep.shear.stress"), std::string::npos);
   try {
     campaign_from_string("[campaign]\nname = \"x\"\nbase = \"missing.toml\"\n", "/tmp/none/c.toml");
@@ -190,6 +196,29 @@ continuation = true
   EXPECT_EQ(points[3].chain, 1u);
   EXPECT_EQ(points[5].chain, 1u);
   EXPECT_EQ(final_configuration_path("/r/x"), "/r/x/final_configuration.dat");
+}
+
+TEST(CampaignSpec, ContinuationSourceSkipsArrestedPointsOnlyWithLastFlowing) {
+  const std::string text = R"(
+[sweep]
+"particles.volume_fraction" = [0.56, 0.58]
+"shear.stress" = [0.1, 1, 2, 5]
+[options]
+continuation = true
+)";
+  auto spec = spec_with("source", text);
+  const auto points = expand_points(spec);
+  // Chain 0: 0.1 flowed, 1 jammed, 2 flowed. Chain 1: 0.1 unyielded, 1 jammed.
+  const std::vector<std::string> states = {"flowing", "shear_jammed", "flowing", "", "unyielded", "shear_jammed", "", ""};
+  EXPECT_EQ(continuation_source(spec, points, 2, states), std::optional<std::size_t>(1));  // previous: the jammed one
+  spec.continue_from = ContinueFrom::last_flowing;
+  EXPECT_EQ(continuation_source(spec, points, 0, states), std::nullopt);                   // chain start
+  EXPECT_EQ(continuation_source(spec, points, 1, states), std::optional<std::size_t>(0));
+  EXPECT_EQ(continuation_source(spec, points, 2, states), std::optional<std::size_t>(0));  // over the jammed 1
+  EXPECT_EQ(continuation_source(spec, points, 3, states), std::optional<std::size_t>(2));
+  EXPECT_EQ(continuation_source(spec, points, 6, states), std::nullopt);  // nothing below flowed: own scene
+  EXPECT_EQ(continuation_source(spec, points, 5, states), std::nullopt);  // never into the other chain
+  EXPECT_EQ(spec_with("source2", text + "continue_from = \"last_flowing\"\n").continue_from, ContinueFrom::last_flowing);
 }
 
 TEST(CampaignSpec, ShellQuote) {

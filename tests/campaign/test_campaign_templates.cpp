@@ -188,6 +188,30 @@ launcher = "env"
   EXPECT_EQ(sh("FAKE_JAMFLOW_FAIL=phi0.56_stress1 " + env + "bash '" + (job / "run_all.sh").string() + "' > /dev/null 2>&1"), 3);
 }
 
+TEST(JobTemplates, LastFlowingContinuationStepsOverAnArrestedPoint) {
+  const auto dir = scratch_dir("emit_last_flowing");
+  const auto campaign = write_campaign(dir, "lastflow", R"(
+[sweep]
+"shear.stress" = [0.1, 1, 2]
+[options]
+continuation = true
+continue_from = "last_flowing"
+[cluster]
+launcher = "env"
+)");
+  const auto job = dir / "job";
+  ASSERT_EQ(emit(campaign, "mpirun", job), 0);
+  const std::string log = (dir / "fake.log").string();
+  ASSERT_EQ(sh("FAKE_JAMFLOW_JAM=stress1 FAKE_JAMFLOW_SLEEP=0 FAKE_JAMFLOW_LOG='" + log + "' bash '" +
+               (job / "run_all.sh").string() + "' > /dev/null"),
+            0);
+  const std::string text = read_text(log);
+  EXPECT_NE(text.find("start stress1 fresh shear.stress=1 --continue-from " + (job / "stress0.1").string() + "\n"),
+            std::string::npos) << text;
+  EXPECT_NE(text.find("start stress2 fresh shear.stress=2 --continue-from " + (job / "stress0.1").string() + "\n"),
+            std::string::npos) << text;  // over the jammed stress1
+}
+
 TEST(JobTemplates, SubstituteRefusesUnknownPlaceholders) {
   EXPECT_EQ(substitute("a @X@ b @X@", {{"X", "1"}}), "a 1 b 1");
   try {

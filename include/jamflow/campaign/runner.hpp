@@ -44,6 +44,7 @@ struct PointStatus {
   double wall_seconds = 0.0;          ///< summed over the attempts of this and earlier invocations
   int attempts = 0;                   ///< launches in this invocation
   std::string flow_state;             ///< "state" of summary.json once finished
+  std::string continued_from;         ///< folder it started from (continuation), "" = its scene
   std::string message;                ///< why it failed / is blocked
 };
 
@@ -52,9 +53,11 @@ struct RunReport {
   std::vector<PointStatus> points;
 };
 
-/// The argument vector that runs `point` now (launcher included), given its start mode.
+/// The argument vector that runs `point` now (launcher included), given its start mode and
+/// the point it continues from (continuation_source; nullopt: from its own scene).
 std::vector<std::string> point_command(const CampaignSpec& spec, const std::vector<Point>& points,
-                                       std::size_t index, StartMode mode, const RunnerOptions& opts);
+                                       std::size_t index, StartMode mode, const RunnerOptions& opts,
+                                       std::optional<std::size_t> source);
 
 /// Folder of a point: <spec.out_dir>/<folder>.
 std::string run_dir(const CampaignSpec& spec, const Point& point);

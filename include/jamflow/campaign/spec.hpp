@@ -47,6 +47,12 @@ struct ClusterSettings {
   std::string templates_dir;          ///< "" = the job-templates/ folder of the source tree
 };
 
+/// Where a continued point starts (options.continue_from, docs/campaigns.md section 3).
+enum class ContinueFrom {
+  previous,      ///< the final configuration of the next lower stress, whatever its state
+  last_flowing,  ///< that of the highest lower stress that ended "flowing"; none: the scene's own
+};
+
 /// A parsed campaign file.
 struct CampaignSpec {
   std::string name;
@@ -56,6 +62,7 @@ struct CampaignSpec {
   std::vector<Axis> axes;             ///< in canonical order (axis_order), shear.stress last
   std::vector<std::string> fixed;     ///< "section.key=value" overrides for every point
   bool continuation = false;
+  ContinueFrom continue_from = ContinueFrom::previous;
   ClusterSettings cluster;
 };
 
@@ -68,6 +75,17 @@ struct Point {
   std::optional<std::size_t> previous;   ///< continuation: the point it starts from
   std::size_t chain = 0;              ///< continuation chain (= index without continuation)
 };
+
+/// The point that point `index` continues from, given the flow states ("state" of
+/// summary.json) of the finished points: its predecessor, or with last_flowing the nearest
+/// point down its chain that ended "flowing". nullopt: it starts from its own scene's
+/// configuration (no predecessor, or none of them flowed). Only the chain below `index` is read.
+std::optional<std::size_t> continuation_source(const CampaignSpec& spec, const std::vector<Point>& points,
+                                               std::size_t index,
+                                               const std::vector<std::string>& flow_states);
+
+/// The options.continue_from value as written in campaign files ("previous", "last_flowing").
+std::string to_string(ContinueFrom c);
 
 /// Parses a campaign file. Throws CampaignError (also for a base scene that cannot be read).
 CampaignSpec load_campaign(const std::string& path);
