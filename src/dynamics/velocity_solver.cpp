@@ -1,6 +1,7 @@
 #include "jamflow/dynamics/velocity_solver.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -17,15 +18,18 @@ struct Field {
 };
 
 Field to_field(const Domain& d, const ParticleStore& s, const std::vector<double>& x) {
+  // One halo exchange of the 6 components (not one for u and one for w): every exchange
+  // is a synchronisation of the neighbouring ranks.
+  std::vector<std::array<double, 6>> uw(s.size());
+  for (std::size_t i = 0; i < s.n_owned; ++i) std::copy_n(x.data() + 6 * i, 6, uw[i].begin());
+  d.forward(uw);
   Field f;
-  f.u.assign(s.size(), Vec3{});
-  f.w.assign(s.size(), Vec3{});
-  for (std::size_t i = 0; i < s.n_owned; ++i) {
-    f.u[i] = {x[6 * i], x[6 * i + 1], x[6 * i + 2]};
-    f.w[i] = {x[6 * i + 3], x[6 * i + 4], x[6 * i + 5]};
+  f.u.resize(s.size());
+  f.w.resize(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    f.u[i] = {uw[i][0], uw[i][1], uw[i][2]};
+    f.w[i] = {uw[i][3], uw[i][4], uw[i][5]};
   }
-  d.forward(f.u);
-  d.forward(f.w);
   return f;
 }
 

@@ -76,7 +76,7 @@ void ResistanceAssembler::fill(const ParticleStore& s, const std::vector<pairs::
   for (std::size_t k = 0; k < ps.size(); ++k) {
     const auto& p = ps[k];
     if (!(p.lubricated || p.contact)) continue;
-    const interactions::PairBlocks b = p.blocks();
+    const interactions::PairBlocks b = p.blocks(p.owned_rows(s.n_owned));
     if (slot_ij_[k] != kNone) {
       add(slot_ii_[k], b.ii);
       add(slot_ij_[k], b.ij);

@@ -111,9 +111,11 @@ ForceTerms evaluate_forces(const ParticleStore& s, const std::vector<PairState>&
     if (p.lubricated) add_pair(f.flow, p, s.n_owned, interactions::flow_driven(p.coef, p.n, e, m.lubrication));
     if (p.contact) {
       // The dashpot resists the FULL relative motion; its affine part is a rate-1 force
-      // (method 3.3), evaluated with the full blocks (translation-invariant: A11 = -A12).
+      // (method 3.3), evaluated with the full blocks (translation-invariant: A11 = -A12),
+      // the rows of the owned particles only.
       const AffinePair aff = unit_affine(p);
-      add_pair(f.flow, p, s.n_owned, interactions::resistive_forces(p.blocks(), Vec3{}, aff.omega, aff.du, aff.omega));
+      add_pair(f.flow, p, s.n_owned,
+               interactions::resistive_forces(p.blocks(p.owned_rows(s.n_owned)), Vec3{}, aff.omega, aff.du, aff.omega));
       const interactions::ContactHistory* h = contacts.find({s.gid[p.i], s.gid[p.j]});
       if (!h) throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
                                      std::to_string(s.gid[p.j]) + ")");

@@ -4,19 +4,11 @@
 
 namespace jamflow::stress {
 
-namespace {
-using interactions::StressSplit;
-
-void add_split(SymTensor& acc, const pairs::PairState& p, std::size_t n_owned, const SymTensor& s, StressSplit f) {
-  if (p.i < n_owned) acc += f.i * s;
-  if (p.j < n_owned) acc += f.j * s;
-}
-void add_pair_stresslet(SymTensor& acc, const pairs::PairState& p, std::size_t n_owned,
-                        const interactions::PairStresslet& s) {
-  if (p.i < n_owned) acc += s.si;
-  if (p.j < n_owned) acc += s.sj;
-}
-}  // namespace
+// Each pair's whole stresslet is added on one rank, the one that owns its particle i
+// (PairState::stress_here): the sum over ranks counts every pair once, and a pair cut by the
+// decomposition is evaluated once, not on both ranks. (The per-particle attribution of
+// method 7 -- a_i/a_s of a contact xF to i -- only matters for per-particle stresses, which
+// these sums are not.)
 
 VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
                                const std::vector<Vec3>& u, const std::vector<Vec3>& w, double affine_rate,
@@ -24,17 +16,18 @@ VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::
   VelocityStress out;
   const Vec3 omega_inf = LeesEdwards::affine_angular_velocity(affine_rate);
   for (const auto& p : ps) {
+    if (!p.stress_here(s.n_owned)) continue;
     if (p.lubricated) {
-      add_pair_stresslet(out.lubrication, p, s.n_owned,
-                         interactions::velocity_stresslet(p.coef, p.n, u[p.i], w[p.i], u[p.j], w[p.j],
-                                                          m.lubrication, m.rotational));
+      const auto st = interactions::velocity_stresslet(p.coef, p.n, u[p.i], w[p.i], u[p.j], w[p.j], m.lubrication,
+                                                       m.rotational);
+      out.lubrication += st.si + st.sj;
     } else if (p.contact) {
-      // Dashpot force on i from the full relative motion (non-affine + affine), method 3.3/7.
+      // Dashpot force on i from the full relative motion (non-affine + affine), method 3.3/7:
+      // only i's block rows are needed.
       const Vec3 du_aff = LeesEdwards::affine_relative_velocity(p.r, affine_rate);
-      const auto f = interactions::resistive_forces(p.blocks(), u[p.i], w[p.i] + omega_inf, u[p.j] + du_aff,
-                                                    w[p.j] + omega_inf);
-      add_split(out.dashpot, p, s.n_owned, interactions::pair_force_stress(p.r, f.fi),
-                interactions::contact_stress_split(s.radius[p.i], s.radius[p.j]));
+      const auto f = interactions::resistive_forces(p.blocks(interactions::BlockRows::of_i), u[p.i],
+                                                    w[p.i] + omega_inf, u[p.j] + du_aff, w[p.j] + omega_inf);
+      out.dashpot += interactions::pair_force_stress(p.r, f.fi);
     }
   }
   return out;
@@ -44,8 +37,11 @@ SymTensor strain_stress(const ParticleStore& s, const std::vector<pairs::PairSta
                         const pairs::InteractionModel& m) {
   SymTensor acc;
   const SymTensor e = pairs::unit_strain_rate();
-  for (const auto& p : ps)
-    if (p.lubricated) add_pair_stresslet(acc, p, s.n_owned, interactions::strain_stresslet(p.coef, p.n, e, m.lubrication));
+  for (const auto& p : ps) {
+    if (!p.lubricated || !p.stress_here(s.n_owned)) continue;
+    const auto st = interactions::strain_stresslet(p.coef, p.n, e, m.lubrication);
+    acc += st.si + st.sj;
+  }
   return acc;
 }
 
@@ -53,11 +49,10 @@ SymTensor spring_stress(const ParticleStore& s, const std::vector<pairs::PairSta
                         const pairs::ContactBook& contacts, const pairs::InteractionModel& m) {
   SymTensor acc;
   for (const auto& p : ps) {
-    if (!p.contact) continue;
+    if (!p.contact || !p.stress_here(s.n_owned)) continue;
     const auto* h = contacts.find({s.gid[p.i], s.gid[p.j]});
     const auto f = interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
-    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, f.fi),
-              interactions::contact_stress_split(s.radius[p.i], s.radius[p.j]));
+    acc += interactions::pair_force_stress(p.r, f.fi);
   }
   return acc;
 }
@@ -67,9 +62,10 @@ SymTensor repulsion_stress(const ParticleStore& s, const std::vector<pairs::Pair
   SymTensor acc;
   if (!m.repulsion) return acc;
   for (const auto& p : ps) {
+    if (!p.stress_here(s.n_owned)) continue;
     if (!(p.conservative && p.dist < m.lubrication_range(s.radius[p.i], s.radius[p.j]))) continue;
     const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
-    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, fi), interactions::central_force_stress_split());
+    acc += interactions::pair_force_stress(p.r, fi);
   }
   return acc;
 }
@@ -79,9 +75,9 @@ SymTensor attraction_stress(const ParticleStore& s, const std::vector<pairs::Pai
   SymTensor acc;
   if (!m.has_attraction()) return acc;
   for (const auto& p : ps) {
-    if (!p.conservative) continue;
+    if (!p.conservative || !p.stress_here(s.n_owned)) continue;
     const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
-    add_split(acc, p, s.n_owned, interactions::pair_force_stress(p.r, fi), interactions::central_force_stress_split());
+    acc += interactions::pair_force_stress(p.r, fi);
   }
   return acc;
 }

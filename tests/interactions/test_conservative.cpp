@@ -114,9 +114,5 @@ TEST(PairStress, RepulsionGivesPositivePressure) {
   const auto s = ji::pair_force_stress(r, ji::repulsion_force_on_i(1.0, 1.0, 0.05, 0.05, n));
   EXPECT_LT(s.yy, 0.0);  // negative normal stress = positive particle pressure
   EXPECT_NEAR(s.yy, -2.05 * 0.5 * std::exp(-1.0), 1e-15);
-  const auto split = ji::contact_stress_split(1.0, 1.4);
-  EXPECT_NEAR(split.i, 1.0 / 2.4, 1e-15);
-  EXPECT_NEAR(split.i + split.j, 1.0, 1e-15);
-  EXPECT_DOUBLE_EQ(ji::central_force_stress_split().i, 0.5);
 }
 

@@ -280,6 +280,28 @@ TEST(LubricationBlocks, NormalModelHasNoTangentialTerms) {
   for (double x : none.ii) EXPECT_EQ(x, 0.0);
 }
 
+// A rank computes only the block rows of its owned particle: those rows must be the full
+// pair's, bit for bit, and the others zero.
+TEST(LubricationBlocks, RowSubsetsAreThoseOfTheFullPair) {
+  const Vec3 n = unit({0.3, -1.0, 0.7});
+  for (auto model : {ji::LubricationModel::normal, ji::LubricationModel::tangential}) {
+    const auto c = scaled_at(1.0, 1.4, 0.02);
+    const auto full = ji::pair_resistance(c, n, model);
+    const auto of_i = ji::pair_resistance(c, n, model, ji::BlockRows::of_i);
+    const auto of_j = ji::pair_resistance(c, n, model, ji::BlockRows::of_j);
+    for (int k = 0; k < 36; ++k) {
+      EXPECT_EQ(of_i.ii[k], full.ii[k]);
+      EXPECT_EQ(of_i.ij[k], full.ij[k]);
+      EXPECT_EQ(of_i.ji[k], 0.0);
+      EXPECT_EQ(of_i.jj[k], 0.0);
+      EXPECT_EQ(of_j.ji[k], full.ji[k]);
+      EXPECT_EQ(of_j.jj[k], full.jj[k]);
+      EXPECT_EQ(of_j.ii[k], 0.0);
+      EXPECT_EQ(of_j.ij[k], 0.0);
+    }
+  }
+}
+
 // Relabelling the pair (i <-> j, n -> -n) must describe the same physics.
 TEST(LubricationBlocks, InvariantUnderPairRelabelling) {
   std::mt19937 rng(5);

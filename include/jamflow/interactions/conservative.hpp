@@ -77,15 +77,4 @@ inline Vec3 attraction_force_on_i(double ai, double aj, double delta, const Attr
 /// normal stress, i.e. a positive pressure.
 inline SymTensor pair_force_stress(const Vec3& r, const Vec3& force_on_i) { return sym_outer(r, force_on_i); }
 
-/// Fractions of a pair's xF stresslet attributed to i and j.
-struct StressSplit {
-  double i = 0.5, j = 0.5;
-};
-
-/// Contact xF (springs + dashpot): a_i/a_s to i, a_j/a_s to j (method 7).
-inline StressSplit contact_stress_split(double ai, double aj) { return {ai / (ai + aj), aj / (ai + aj)}; }
-
-/// Repulsion and attraction xF: one half each (method 7).
-inline StressSplit central_force_stress_split() { return {0.5, 0.5}; }
-
 }  // namespace jamflow::interactions

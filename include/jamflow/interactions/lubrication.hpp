@@ -153,17 +153,26 @@ inline SymTensor rotation_mode(const Vec3& n, const Vec3& w) { return 2.0 * sym_
 
 }  // namespace detail
 
+/// Which block rows of a pair are wanted: a rank needs only the rows of its owned particles
+/// (a pair cut by the decomposition has one), and the force on i needs only i's rows.
+enum class BlockRows { both, of_i, of_j };
+
 /// The resistance blocks of method 2.3 / 2.4 for scaled coefficients c and direction n (i -> j).
-/// Model none gives zero blocks; normal keeps XA P only.
-inline PairBlocks pair_resistance(const ResistanceCoefficients& c, const Vec3& n, LubricationModel model) {
+/// Model none gives zero blocks; normal keeps XA P only. Rows not asked for stay zero.
+inline PairBlocks pair_resistance(const ResistanceCoefficients& c, const Vec3& n, LubricationModel model,
+                                  BlockRows rows = BlockRows::both) {
   PairBlocks b;
   if (model == LubricationModel::none) return b;
   const bool tangential = (model == LubricationModel::tangential);
   // Block (a,b): A^{ab}, B^{ab} in the torque rows, (B^{ba})^T in the force rows, C^{ab}.
-  detail::fill_block(b.ii, c.XA[k11], c.YA[k11], c.YB[k11], c.YB[k11], c.YC[k11], n, tangential);
-  detail::fill_block(b.ij, c.XA[k12], c.YA[k12], c.YB[k12], c.YB[k21], c.YC[k12], n, tangential);
-  detail::fill_block(b.ji, c.XA[k21], c.YA[k21], c.YB[k21], c.YB[k12], c.YC[k21], n, tangential);
-  detail::fill_block(b.jj, c.XA[k22], c.YA[k22], c.YB[k22], c.YB[k22], c.YC[k22], n, tangential);
+  if (rows != BlockRows::of_j) {
+    detail::fill_block(b.ii, c.XA[k11], c.YA[k11], c.YB[k11], c.YB[k11], c.YC[k11], n, tangential);
+    detail::fill_block(b.ij, c.XA[k12], c.YA[k12], c.YB[k12], c.YB[k21], c.YC[k12], n, tangential);
+  }
+  if (rows != BlockRows::of_i) {
+    detail::fill_block(b.ji, c.XA[k21], c.YA[k21], c.YB[k21], c.YB[k12], c.YC[k21], n, tangential);
+    detail::fill_block(b.jj, c.XA[k22], c.YA[k22], c.YB[k22], c.YB[k22], c.YC[k22], n, tangential);
+  }
   return b;
 }
 

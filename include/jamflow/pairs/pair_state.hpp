@@ -28,7 +28,18 @@ struct PairState {
   /// The pair's 6x6 resistance blocks (valid if lubricated || contact). Computed on demand
   /// from coef and n: storing them would make every pair state ~1.5 kB and the pair pass
   /// memory-bound.
-  interactions::PairBlocks blocks() const { return interactions::pair_resistance(coef, n, resistance_model); }
+  interactions::PairBlocks blocks(interactions::BlockRows rows = interactions::BlockRows::both) const {
+    return interactions::pair_resistance(coef, n, resistance_model, rows);
+  }
+  /// The block rows this rank needs: those of its owned particles (one for a pair cut by
+  /// the decomposition, both otherwise).
+  interactions::BlockRows owned_rows(std::size_t n_owned) const {
+    if (i >= n_owned) return interactions::BlockRows::of_j;
+    return j >= n_owned ? interactions::BlockRows::of_i : interactions::BlockRows::both;
+  }
+  /// Whether this rank accounts for the pair's whole stresslet: the rank that owns i (the
+  /// lower gid). A pair cut by the decomposition is thus counted once, by one rank.
+  bool stress_here(std::size_t n_owned) const { return i < n_owned; }
 };
 
 /// Geometry and activation of every listed pair. `in_matrix[k]` says whether pair k has a
