@@ -39,10 +39,12 @@ RebuildReport Integrator::rebuild(SimulationState& st, Repartition policy) {
   cached_valid_ = false;
   RebuildReport r = domain_.rebuild(st.le, st.particles, st.contacts,
                                     [this](double a, double b) { return model_.pair_range(a, b); }, policy);
-  double a_max = 0.0;
-  for (std::size_t i = 0; i < st.particles.size(); ++i) a_max = std::max(a_max, st.particles.radius[i]);
-  MPI_Allreduce(MPI_IN_PLACE, &a_max, 1, MPI_DOUBLE, MPI_MAX, domain_.comm());
-  structure_range_ = model_.lubrication_range(a_max, a_max);
+  if (!(structure_range_ > 0.0)) {  // the radii never change: the largest is found once
+    double a_max = 0.0;
+    for (std::size_t i = 0; i < st.particles.size(); ++i) a_max = std::max(a_max, st.particles.radius[i]);
+    MPI_Allreduce(MPI_IN_PLACE, &a_max, 1, MPI_DOUBLE, MPI_MAX, domain_.comm());
+    structure_range_ = model_.lubrication_range(a_max, a_max);
+  }
   draw_structure(st, true);
   r.seconds_neighbour = MPI_Wtime() - t0 - r.seconds_halo;
   return r;
