@@ -439,11 +439,18 @@ void Run::finish(FlowState state) {
 }
 
 void Run::gather_rank_loads() {
-  // Per rank: particles owned and ghosts at the end, and this rank's seconds per phase.
-  const std::vector<double> mine = {static_cast<double>(state_.particles.n_owned),
+  // Per rank: particles owned and ghosts at the end, the listed pairs and those cut by the
+  // decomposition (a ghost partner: evaluated on both ranks), and this rank's seconds per phase.
+  const auto& list = domain_->pairs();
+  const std::size_t n_owned = state_.particles.n_owned;
+  const auto cut = std::count_if(list.begin(), list.end(), [&](const neighbour::Pair& p) {
+    return p.i >= n_owned || p.j >= n_owned;
+  });
+  const std::vector<double> mine = {static_cast<double>(n_owned),
                                     static_cast<double>(state_.particles.n_ghost()),
                                     timings_.assembly, timings_.solve, timings_.pairs, timings_.stress,
-                                    timings_.halo, timings_.neighbour, timings_.local};
+                                    timings_.halo, timings_.neighbour, timings_.local,
+                                    static_cast<double>(list.size()), static_cast<double>(cut)};
   rank_loads_.assign(root() ? mine.size() * size_ : 0, 0.0);
   MPI_Gather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, rank_loads_.data(),
              static_cast<int>(mine.size()), MPI_DOUBLE, 0, comm_);
@@ -453,13 +460,13 @@ nlohmann::json Run::rank_loads_json() const {
   // Load imbalance = max / mean over ranks, of the owned particles, of the busy time (the
   // phases that scale with the particles a rank owns; it includes the waits inside them) and
   // of the local work (no communication inside: unequal values mean unequal loads or cores).
-  constexpr std::size_t kFields = 9;
+  constexpr std::size_t kFields = 11;
   nlohmann::json per_rank = nlohmann::json::array();
   double owned_max = 0, owned_sum = 0, busy_max = 0, busy_sum = 0, local_max = 0, local_sum = 0;
   for (int r = 0; r < size_; ++r) {
     const double* v = rank_loads_.data() + r * kFields;
     const double busy = v[2] + v[3] + v[4] + v[5] + v[6];
-    per_rank.push_back({{"owned", v[0]}, {"ghosts", v[1]},
+    per_rank.push_back({{"owned", v[0]}, {"ghosts", v[1]}, {"pairs", v[9]}, {"cut_pairs", v[10]},
                         {"seconds", {{"assembly", v[2]}, {"solve", v[3]}, {"pairs", v[4]}, {"stress", v[5]},
                                      {"halo", v[6]}, {"neighbour", v[7]}, {"local", v[8]}}}});
     owned_max = std::max(owned_max, v[0]);

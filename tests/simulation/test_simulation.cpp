@@ -236,6 +236,33 @@ TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
   EXPECT_GE(t.at("seconds").at("halo").get<double>(), 0.0);
 }
 
+TEST(Timings, CutPairsAreTheOnesListedOnTwoRanks) {
+  // A pair cut by the decomposition is listed by both ranks that hold one of its particles,
+  // every other pair by one: sum(pairs) - sum(cut_pairs)/2 is the one-rank list of the same
+  // configuration (the runs are too short to rebuild their lists).
+  if (world_size() < 2) GTEST_SKIP() << "needs at least 2 ranks";
+  const std::string one = scratch("cut_one"), all = scratch("cut_all");
+  const auto scene = reference_scene({"shear.strain=0.0005"});
+  if (world_rank() == 0) {
+    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
+  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  if (world_rank() != 0) return;
+  const auto t1 = nlohmann::json::parse(slurp(one + "/timings.json"));
+  const auto tp = nlohmann::json::parse(slurp(all + "/timings.json"));
+  ASSERT_EQ(t1.at("rebuilds"), tp.at("rebuilds"));
+  const auto& r1 = t1.at("per_rank").at(0);
+  EXPECT_EQ(r1.at("cut_pairs").get<double>(), 0.0);
+  double pairs = 0, cut = 0;
+  for (const auto& r : tp.at("per_rank")) {
+    pairs += r.at("pairs").get<double>();
+    cut += r.at("cut_pairs").get<double>();
+    EXPECT_GT(r.at("cut_pairs").get<double>(), 0.0);
+  }
+  EXPECT_EQ(pairs - cut / 2, r1.at("pairs").get<double>());
+}
+
 TEST(Continuation, ARunStartsFromTheShiftedConfigurationAnotherEndedWith) {
   // A stress sweep starts each point from its neighbour's final_configuration.dat, whose
   // Lees-Edwards shift must be kept: the continued run's first row is the same configuration
