@@ -74,6 +74,16 @@ int run(MPI_Comm comm, const config::Scene& scene, const std::string& dir) {
   return simulation::run_scene(comm, scene, o);
 }
 
+/// Runs `scene` on rank 0 alone into `one`, then on all ranks into `all`; true if both
+/// finished. Rank 0's outcome is broadcast first, so a failed one-rank run cannot leave the
+/// other ranks waiting for it.
+bool run_one_rank_then_all(const config::Scene& scene, const std::string& one, const std::string& all) {
+  int finished = 1;
+  if (world_rank() == 0) finished = run(MPI_COMM_SELF, scene, one) == simulation::kFinished;
+  MPI_Bcast(&finished, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  return finished && run(MPI_COMM_WORLD, scene, all) == simulation::kFinished;
+}
+
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 /// The rheology rows of two runs: same count, rate and eta_r to 1e-6 (solver tolerance).
@@ -158,11 +168,7 @@ TEST(Determinism, OneRankAndAllRanksAgreeToSolverTolerance) {
   if (world_size() < 2) GTEST_SKIP() << "needs at least 2 ranks";
   const std::string one = scratch("one_rank"), all = scratch("all_ranks");
   auto scene = reference_scene({"shear.strain=0.004", "lubrication.drag=1"});
-  if (world_rank() == 0) {
-    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
-  }
-  MPI_Barrier(MPI_COMM_WORLD);
-  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  ASSERT_TRUE(run_one_rank_then_all(scene, one, all));
   if (world_rank() == 0) {
     const auto r1 = read_rows(one), rn = read_rows(all);
     expect_same_rows(rn, r1);
@@ -180,11 +186,7 @@ TEST(LoadBalance, TimeBalancedRunRepartitionsAndAgreesWithOneRankToSolverToleran
   const std::string one = scratch("balance_one"), all = scratch("balance_all");
   auto scene = reference_scene({"shear.strain=0.004", "lubrication.drag=1", "decomposition.balance=\"time\"",
                                 "decomposition.balance_interval=3", "decomposition.balance_threshold=1"});
-  if (world_rank() == 0) {
-    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
-  }
-  MPI_Barrier(MPI_COMM_WORLD);
-  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  ASSERT_TRUE(run_one_rank_then_all(scene, one, all));
   if (world_rank() != 0) return;
   const auto t = nlohmann::json::parse(slurp(all + "/timings.json"));
   EXPECT_GT(t.at("rebalances").get<int>(), 0);
@@ -243,11 +245,7 @@ TEST(Timings, CutPairsAreTheOnesListedOnTwoRanks) {
   if (world_size() < 2) GTEST_SKIP() << "needs at least 2 ranks";
   const std::string one = scratch("cut_one"), all = scratch("cut_all");
   const auto scene = reference_scene({"shear.strain=0.0005"});
-  if (world_rank() == 0) {
-    ASSERT_EQ(run(MPI_COMM_SELF, scene, one), simulation::kFinished);
-  }
-  MPI_Barrier(MPI_COMM_WORLD);
-  ASSERT_EQ(run(MPI_COMM_WORLD, scene, all), simulation::kFinished);
+  ASSERT_TRUE(run_one_rank_then_all(scene, one, all));
   if (world_rank() != 0) return;
   const auto t1 = nlohmann::json::parse(slurp(one + "/timings.json"));
   const auto tp = nlohmann::json::parse(slurp(all + "/timings.json"));
