@@ -307,14 +307,21 @@ TEST(ResistanceSystem, WarmStartReducesIterations) {
   EXPECT_LT(relative_difference(y1, x_cold), 1e-8);
 }
 
-TEST(ResistanceSystem, ReassemblyRefreshesThePreconditioner) {
-  // Same structure, very different values: a stale ICC factor of the soft matrix would need many
-  // more iterations than a fresh solver on the stiff matrix (toolchain.md: none/jacobi 40 -> 170+).
+class ReassemblyRefresh : public ::testing::TestWithParam<ResistanceSystem::Preconditioner> {};
+
+TEST_P(ReassemblyRefresh, ReassemblyRefreshesThePreconditioner) {
+  // Same structure, very different values: a stale ICC factor or stale inverted diagonal blocks
+  // of the soft matrix would need more iterations than a fresh solver on the stiff matrix
+  // (toolchain.md: none/jacobi 40 -> 170+). Point-block Jacobi takes its blocks from PETSc's
+  // cached MatInvertBlockDiagonal; a PETSc whose re-assembly with the same nonzero pattern does
+  // not invalidate that cache (reported for versions after Debian's 3.18) fails here.
   const auto soft = make_synthetic(300, 1.0, 2, 0);
   const auto stiff = make_synthetic(300, 1.0, 2, 60);
   const auto b = local_rhs(soft);
   std::vector<double> x(b.size());
   ResistanceSystem reused(PETSC_COMM_WORLD), fresh(PETSC_COMM_WORLD);
+  reused.set_preconditioner(GetParam());
+  fresh.set_preconditioner(GetParam());
   assemble(reused, soft, PETSC_COMM_WORLD);
   reused.solve(b.data(), x.data(), 0);
   assemble(reused, stiff, PETSC_COMM_WORLD, false);
@@ -323,6 +330,10 @@ TEST(ResistanceSystem, ReassemblyRefreshesThePreconditioner) {
   const auto reference = fresh.solve(b.data(), x.data(), 1);
   EXPECT_EQ(after.iterations, reference.iterations);
 }
+
+INSTANTIATE_TEST_SUITE_P(Preconditioners, ReassemblyRefresh,
+                         ::testing::Values(ResistanceSystem::Preconditioner::block_icc,
+                                           ResistanceSystem::Preconditioner::point_block_jacobi));
 
 TEST(ResistanceSystem, ZeroRightHandSideGivesZero) {
   const auto sys = make_synthetic(30, 1.0);
