@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "petsc_check.hpp"
@@ -387,6 +388,7 @@ void ResistanceSystem::build_matrix() {
   // Each rank adds only its own rows: assembly needs no stash communication.
   JF_PETSC(MatSetOption(matrix_, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));
   insert_structural_zeros();
+  map_direct_targets();
   // From now on the pattern is fixed: a block outside it is an error, not a reallocation.
   JF_PETSC(MatSetOption(matrix_, MAT_NEW_NONZERO_LOCATION_ERR, PETSC_TRUE));
   // MAT_SPD errors on BAIJ (toolchain.md section 4): there, symmetric + eternal.
@@ -408,6 +410,104 @@ void ResistanceSystem::insert_structural_zeros() {
   }
   JF_PETSC(MatAssemblyBegin(matrix_, MAT_FINAL_ASSEMBLY));
   JF_PETSC(MatAssemblyEnd(matrix_, MAT_FINAL_ASSEMBLY));
+}
+
+namespace {
+// The parts of this rank's rows that a (Seq/MPI)BAIJ matrix stores: the diagonal part (local
+// columns) and, for MPIBAIJ, the off-diagonal part with its sorted global columns (garray).
+struct BaijParts {
+  Mat diagonal = nullptr, off_diagonal = nullptr;
+  const PetscInt* garray = nullptr;
+};
+
+std::optional<BaijParts> baij_parts(Mat m) {
+  MatType type = nullptr;
+  JF_PETSC(MatGetType(m, &type));
+  BaijParts p;
+  if (std::strcmp(type, MATSEQBAIJ) == 0) {
+    p.diagonal = m;
+    return p;
+  }
+  if (std::strcmp(type, MATMPIBAIJ) == 0) {
+    JF_PETSC(MatMPIBAIJGetSeqBAIJ(m, &p.diagonal, &p.off_diagonal, &p.garray));
+    return p;
+  }
+  return std::nullopt;
+}
+
+// Block-compressed row pointers and columns of a SeqBAIJ part.
+class BlockPattern {
+ public:
+  explicit BlockPattern(Mat m) : m_(m) {
+    JF_PETSC(MatGetRowIJ(m_, 0, PETSC_FALSE, PETSC_TRUE, &n_, &ia_, &ja_, &done_));
+  }
+  ~BlockPattern() {
+    if (done_) MatRestoreRowIJ(m_, 0, PETSC_FALSE, PETSC_TRUE, &n_, &ia_, &ja_, &done_);
+  }
+  BlockPattern(const BlockPattern&) = delete;
+  BlockPattern& operator=(const BlockPattern&) = delete;
+  bool ok() const { return done_ == PETSC_TRUE; }
+  PetscInt rows() const { return n_; }
+  PetscInt begin(PetscInt r) const { return ia_[r]; }
+  PetscInt end(PetscInt r) const { return ia_[r + 1]; }
+  PetscInt column(PetscInt k) const { return ja_[k]; }
+
+ private:
+  Mat m_;
+  PetscInt n_ = 0;
+  const PetscInt *ia_ = nullptr, *ja_ = nullptr;
+  PetscBool done_ = PETSC_FALSE;
+};
+}  // namespace
+
+void ResistanceSystem::map_direct_targets() {
+  // MatSetValuesBlocked costs about as much per block as computing it (a column search and a
+  // transposed copy per block; more on MPIBAIJ, which copies each block once more), and on two
+  // ranks it took as long per step as on one (bench/results/direct_assembly.md). The pattern
+  // is fixed once the structural zeros are in, so every structure slot has a fixed place in
+  // BAIJ's value arrays: found here once, written directly by assemble_all.
+  direct_ok_ = false;
+  direct_targets_.clear();
+  const auto parts = baij_parts(matrix_);
+  if (!parts) return;
+  std::optional<BlockPattern> diag, off;
+  diag.emplace(parts->diagonal);
+  if (parts->off_diagonal) off.emplace(parts->off_diagonal);
+  if (!diag->ok() || diag->rows() != n_local_blocks_ || (off && (!off->ok() || off->rows() != n_local_blocks_)))
+    return;
+  const PetscInt lo = first_block_, hi = first_block_ + n_local_blocks_;
+  direct_targets_.reserve(structure_blocks());
+  for (PetscInt r = 0; r < n_local_blocks_; ++r) {
+    PetscInt d = diag->begin(r), o = off ? off->begin(r) : 0;
+    for (PetscInt c : structure_[r]) {  // sorted, like both parts' columns
+      if (c >= lo && c < hi) {
+        if (d >= diag->end(r) || diag->column(d) != c - lo) return;
+        direct_targets_.push_back({false, d++});
+      } else {
+        if (!off || o >= off->end(r) || parts->garray[off->column(o)] != c) return;
+        direct_targets_.push_back({true, o++});
+      }
+    }
+    // Every stored block is a structure slot, so writing all slots overwrites the whole row.
+    if (d != diag->end(r) || (off && o != off->end(r))) return;
+  }
+  direct_ok_ = true;
+}
+
+void ResistanceSystem::write_values_directly(const std::vector<double>& values) {
+  const auto parts = baij_parts(matrix_);
+  MatScalar* part_values[2] = {nullptr, nullptr};
+  JF_PETSC(MatSeqBAIJGetArray(parts->diagonal, &part_values[0]));
+  if (parts->off_diagonal) JF_PETSC(MatSeqBAIJGetArray(parts->off_diagonal, &part_values[1]));
+  for (std::size_t k = 0; k < direct_targets_.size(); ++k) {
+    const StoredBlock& t = direct_targets_[k];
+    const double* src = values.data() + 36 * k;  // row-major
+    MatScalar* dst = part_values[t.off_diagonal ? 1 : 0] + 36 * t.index;  // BAIJ: column-major
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) dst[j * 6 + i] = src[i * 6 + j];
+  }
+  JF_PETSC(MatSeqBAIJRestoreArray(parts->diagonal, &part_values[0]));
+  if (parts->off_diagonal) JF_PETSC(MatSeqBAIJRestoreArray(parts->off_diagonal, &part_values[1]));
 }
 
 void ResistanceSystem::require_matrix(const char* caller) const {
@@ -459,6 +559,12 @@ void ResistanceSystem::assemble_all(const std::vector<double>& values) {
   require_matrix("assemble_all");
   if (values.size() != kBlockSize * kBlockSize * structure_blocks())
     throw std::invalid_argument("ResistanceSystem::assemble_all: expected 36 values per structure block");
+  if (direct_ok_) {
+    write_values_directly(values);
+    assembling_ = true;
+    end_assembly();  // bumps the matrix state (the PC refreshes) and keeps PETSc's bookkeeping
+    return;
+  }
   // One call per block row, every stored block overwritten: no zeroing, no searches.
   // MatSetValuesBlocked takes the block row as one dense row-major 6 x 6n array.
   std::vector<double> row_values;

@@ -176,6 +176,40 @@ inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm 
   rs.end_assembly();
 }
 
+// The same matrix through assemble_all: each rank fills the row-major values of its structure
+// slots (structure_slot) in the same addition order as `assemble`, then hands them over at once.
+inline void assemble_values(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm,
+                            bool set_structure = true) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  auto [lo, hi] = owned_range(sys.n_particles, rank, size);
+  if (set_structure) {
+    auto all = sys.columns();
+    std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
+    rs.set_structure(hi - lo, lo, mine, {});
+  }
+  std::vector<double> values(36 * rs.structure_blocks(), 0.0);
+  auto add = [&](PetscInt row, PetscInt col, const Block6& b) {
+    double* v = values.data() + 36 * rs.structure_slot(row, col);
+    for (int k = 0; k < 36; ++k) v[k] += b[k];
+  };
+  const Block6 drag = drag_block(sys.drag);
+  for (PetscInt i = lo; i < hi; ++i) add(i, i, drag);
+  for (const auto& p : sys.pairs) {
+    const Block6 minus = negated(p.k);
+    if (p.i >= lo && p.i < hi) {
+      add(p.i, p.i, p.k);
+      add(p.i, p.j, minus);
+    }
+    if (p.j >= lo && p.j < hi) {
+      add(p.j, p.j, p.k);
+      add(p.j, p.i, minus);
+    }
+  }
+  rs.assemble_all(values);
+}
+
 // Independent serial dense assembly (row-major, 6N x 6N) in the same addition order.
 inline std::vector<double> dense_reference(const SyntheticSystem& sys) {
   const std::size_t n = static_cast<std::size_t>(6 * sys.n_particles);

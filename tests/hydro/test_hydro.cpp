@@ -16,6 +16,7 @@ namespace jamflow::hydro {
 namespace {
 
 using testing::assemble;
+using testing::assemble_values;
 using testing::dense_reference;
 using testing::make_synthetic;
 using testing::owned_range;
@@ -149,6 +150,57 @@ TEST(ResistanceSystem, GatheredMatrixEqualsSerialDenseAssemblyBitwise) {
   }
 }
 
+TEST(ResistanceSystem, DirectValueWritesGiveTheSerialDenseAssemblyBitwise) {
+  // assemble_all writes BAIJ's value arrays itself (no MatSetValuesBlocked); the matrix must be
+  // the serial dense assembly to the last bit, again after a second assembly with other values.
+  for (int pass = 0; pass < 2; ++pass) {
+    const auto sys = make_synthetic(300, pass == 0 ? 1.0 : 0.3, 2 + pass, 30);
+    ResistanceSystem rs(PETSC_COMM_WORLD);
+    if (pass == 1) assemble_values(rs, make_synthetic(300, 1.0, 3, 0), PETSC_COMM_WORLD);
+    // pass 1: the same structure (same seed), new values
+    assemble_values(rs, sys, PETSC_COMM_WORLD, pass == 0);
+    EXPECT_TRUE(rs.writes_values_directly()) << rs.matrix_type();
+    const auto a = rs.gather_dense();
+    if (comm_rank() == 0) {
+      const auto ref = dense_reference(sys);
+      ASSERT_EQ(a.size(), ref.size());
+      std::size_t differing = 0;
+      for (std::size_t k = 0; k < ref.size(); ++k) differing += a[k] != ref[k];
+      EXPECT_EQ(differing, 0u) << "pass " << pass;
+    }
+  }
+}
+
+TEST(ResistanceSystem, DirectValueWritesPutEveryEntryOfAsymmetricBlocksInPlace) {
+  // Resistance blocks of unequal spheres are not symmetric (only R_ij = R_ji^T is), so a block
+  // written transposed or into a neighbour's slot must show: every entry gets its own value.
+  const auto sys = make_synthetic(40, 1.0);
+  const auto all = sys.columns();
+  auto value = [](PetscInt row, PetscInt col, int i, int j) { return 1000.0 * row + 10.0 * col + 6 * i + j + 0.5; };
+  auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
+  ResistanceSystem rs(PETSC_COMM_WORLD);
+  rs.set_structure(hi - lo, lo, std::vector<std::vector<PetscInt>>(all.begin() + lo, all.begin() + hi), {});
+  std::vector<double> values(36 * rs.structure_blocks());
+  for (PetscInt r = lo; r < hi; ++r)
+    for (PetscInt c : all[r])
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) values[36 * rs.structure_slot(r, c) + 6 * i + j] = value(r, c, i, j);
+  rs.assemble_all(values);
+  EXPECT_TRUE(rs.writes_values_directly());
+  const auto a = rs.gather_dense();
+  if (comm_rank() != 0) return;
+  const std::size_t n = 6 * static_cast<std::size_t>(sys.n_particles);
+  std::vector<double> expected(n * n, 0.0);
+  for (PetscInt r = 0; r < sys.n_particles; ++r)
+    for (PetscInt c : all[r])
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) expected[(6 * r + i) * n + 6 * c + j] = value(r, c, i, j);
+  ASSERT_EQ(a.size(), expected.size());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) differing += a[k] != expected[k];
+  EXPECT_EQ(differing, 0u);
+}
+
 TEST(ResistanceSystem, OtherMatrixTypesThroughOptionsGiveTheSameMatrixAndSolution) {
   const auto sys = make_synthetic(60, 1.0);
   const auto b = local_rhs(sys);
@@ -161,12 +213,16 @@ TEST(ResistanceSystem, OtherMatrixTypesThroughOptionsGiveTheSameMatrixAndSolutio
     assemble(rs, sys, PETSC_COMM_WORLD);
     EXPECT_NE(rs.matrix_type().find(type), std::string::npos) << rs.matrix_type();
     const auto a = rs.gather_dense();
+    ResistanceSystem through_petsc(PETSC_COMM_WORLD, "jftypes_");
+    assemble_values(through_petsc, sys, PETSC_COMM_WORLD);
+    EXPECT_FALSE(through_petsc.writes_values_directly()) << type;
+    const auto a_values = through_petsc.gather_dense();
     std::vector<double> x(b.size());
     rs.solve(b.data(), x.data(), 0);
     const auto x_all = gather_vector(x);
     if (comm_rank() == 0) {
       std::size_t differing = 0;
-      for (std::size_t k = 0; k < ref_a.size(); ++k) differing += a[k] != ref_a[k];
+      for (std::size_t k = 0; k < ref_a.size(); ++k) differing += (a[k] != ref_a[k]) + (a_values[k] != ref_a[k]);
       EXPECT_EQ(differing, 0u) << type;
       EXPECT_LT(relative_difference(x_all, ref_x), 1e-7) << type;
     }
@@ -329,6 +385,14 @@ TEST_P(ReassemblyRefresh, ReassemblyRefreshesThePreconditioner) {
   assemble(fresh, stiff, PETSC_COMM_WORLD);
   const auto reference = fresh.solve(b.data(), x.data(), 1);
   EXPECT_EQ(after.iterations, reference.iterations);
+  // The same through assemble_all's direct writes into the BAIJ arrays.
+  ResistanceSystem direct(PETSC_COMM_WORLD);
+  direct.set_preconditioner(GetParam());
+  assemble_values(direct, soft, PETSC_COMM_WORLD);
+  direct.solve(b.data(), x.data(), 0);
+  assemble_values(direct, stiff, PETSC_COMM_WORLD, false);
+  EXPECT_TRUE(direct.writes_values_directly());
+  EXPECT_EQ(direct.solve(b.data(), x.data(), 1).iterations, reference.iterations);
 }
 
 INSTANTIATE_TEST_SUITE_P(Preconditioners, ReassemblyRefresh,

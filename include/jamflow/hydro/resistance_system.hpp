@@ -155,6 +155,9 @@ class ResistanceSystem {
   std::string pc_type() const;
   std::string pc_description() const;  // e.g. "bjacobi (sub icc)" once the solver was set up
   int structure_builds() const { return structure_builds_; }  // how often the Mat was (re)built
+  // Whether assemble_all writes the values straight into the (Seq/MPI)BAIJ storage instead of
+  // through MatSetValuesBlocked (other matrix types: always through PETSc).
+  bool writes_values_directly() const { return direct_ok_; }
   // How often the preconditioner broke down and the solve was redone with a fallback: first the
   // factorisation of R + 0.05 diag(R), then the always-SPD point-block Jacobi (each lasts until
   // the next set_structure call). Counts both stages.
@@ -163,6 +166,8 @@ class ResistanceSystem {
  private:
   void build_matrix();
   void insert_structural_zeros();
+  void map_direct_targets();
+  void write_values_directly(const std::vector<double>& values);
   void configure_ksp();
   void set_overlap_subdomain(PC pc);
   std::vector<KSP> sub_ksps() const;  // the block solvers of bjacobi or asm (empty otherwise)
@@ -186,6 +191,14 @@ class ResistanceSystem {
   PetscInt first_block_ = 0;
   std::vector<std::vector<PetscInt>> structure_;  // sorted columns per local block row
   std::vector<std::size_t> row_offset_;  // first structure slot of every local block row
+  // For every structure slot, where BAIJ stores it: the diagonal (local columns) or
+  // off-diagonal part of this rank's rows, and the block's index in that part's value array.
+  struct StoredBlock {
+    bool off_diagonal = false;
+    PetscInt index = 0;
+  };
+  std::vector<StoredBlock> direct_targets_;
+  bool direct_ok_ = false;
   std::vector<PetscInt> overlap_;        // sorted, unique off-rank blocks of this rank's ASM block
   Preconditioner preconditioner_ = Preconditioner::block_icc;
   bool any_overlap_ = false;             // some rank has overlap blocks: default PC is ASM
