@@ -11,7 +11,7 @@
 using namespace jamflow::simulation;
 
 namespace {
-FlowStateCriteria defaults() { return FlowStateCriteria{}; }  // 0.01, 0.01, 50, 10, 0.5
+FlowStateCriteria defaults() { return FlowStateCriteria{}; }  // 0.01, 0.01, 50, 50, 0.5
 }
 
 TEST(FlowState, SteadyFlowIsNeverArrested) {
@@ -143,7 +143,7 @@ TEST(FlowState, JigglingNetworkWithoutNetStrainIsArrested) {
 TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
   const double sigma = 50.0;
   FlowStateDetector d(defaults(), sigma);
-  for (double t = 0; t < 25; t += 0.01) d.record(t, 0.5 * (1 - std::exp(-t)), 0.5 * std::exp(-t) * (t < 5 ? 1 : 1e-3));
+  for (double t = 0; t < 150; t += 0.01) d.record(t, 0.5 * (1 - std::exp(-t)), 0.5 * std::exp(-t) * (t < 5 ? 1 : 1e-3));
   ASSERT_TRUE(d.arrested(0.9).has_value());
   EXPECT_EQ(*d.arrested(0.9), FlowState::shear_jammed);
   EXPECT_EQ(*d.arrested(0.1), FlowState::unyielded);  // no frictional network
@@ -171,6 +171,31 @@ TEST(FlowState, ShortStallAtHighStressIsNotAnArrest) {
   FlowStateCriteria bare = defaults();
   bare.min_rest_time = 0.0;  // the bare 2.5-unit window calls the stall a jam
   const auto seen = verdicts(bare);
+  EXPECT_NE(std::find(seen.begin(), seen.end(), FlowState::shear_jammed), seen.end());
+}
+
+// Near the frictional jamming fraction a flowing suspension can creep for tens of time units
+// at high stress: phi 0.56, F_A 0.3, 10 sigma0 flowed at a rate of about 0.012, crept at
+// 0.0008-0.003 for about 30 time units, then flowed again (bench/results/flow_curves_phi056_s7.md).
+// The floor of 10 time units called that a jam; the default floor of 50 does not.
+TEST(FlowState, ThirtyUnitCreepNearJammingIsNotAnArrest) {
+  const double sigma = 10.0, flowing = 0.012, creeping = 0.0008;
+  auto verdicts = [&](FlowStateCriteria c) {
+    FlowStateDetector d(c, sigma);
+    double strain = 0.0;
+    std::vector<FlowState> seen;
+    for (double t = 0.0; t < 150.0; t += 0.01) {
+      const double rate = (t > 20.0 && t < 50.0) ? creeping : flowing;
+      strain += rate * 0.01;
+      d.record(t, strain, rate);
+      if (auto v = d.arrested(0.9)) seen.push_back(*v);
+    }
+    return seen;
+  };
+  EXPECT_TRUE(verdicts(defaults()).empty());
+  FlowStateCriteria old = defaults();
+  old.min_rest_time = 10.0;
+  const auto seen = verdicts(old);
   EXPECT_NE(std::find(seen.begin(), seen.end(), FlowState::shear_jammed), seen.end());
 }
 

@@ -138,7 +138,7 @@ struct Scene {
     double jam_stress = 10.0;        ///< sigma0
     double max_time = 1e9;
     double saturation_ratio = 0.5;   ///< 0 disables the saturating-strain test
-    double min_rest_time = 10.0;     ///< floor of the arrest window, 6 pi eta0 a^2/F0
+    double min_rest_time = 50.0;     ///< floor of the arrest window, 6 pi eta0 a^2/F0
     auto tie() const {
       return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time, saturation_ratio,
                       min_rest_time);

@@ -27,7 +27,7 @@ struct FlowStateCriteria {
   double jam_stress = 10.0;
   double frictional_network_fraction = 0.5;
   double saturation_ratio = 0.5;  ///< 0 disables the saturation test
-  double min_rest_time = 10.0;    ///< floor of the window, in time units 6 pi eta0 a^2/F0
+  double min_rest_time = 50.0;    ///< floor of the window, in time units 6 pi eta0 a^2/F0
   /// Whether the scene has an attraction: without one there is no yield stress, so an
   /// arrest can only be jamming (docs/flow-states.md).
   bool attraction = true;
