@@ -144,11 +144,10 @@ inline std::pair<PetscInt, PetscInt> owned_range(PetscInt n, int rank, int size)
   return {n * rank / size, n * (rank + 1) / size};
 }
 
-// Structure + assembly; each rank adds, for the rows it owns, first the drag, then the pair
-// blocks in pair order: per entry the same additions in the same order on any rank count.
-// `overlap`: the off-rank blocks of this rank's preconditioner block (set_structure).
-inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm, bool set_structure = true,
-                     const std::vector<PetscInt>& overlap = {}) {
+// This rank's block rows [lo, hi) of the contiguous ownership; declares their structure
+// first if asked (`overlap`: the off-rank blocks of this rank's preconditioner block).
+inline std::pair<PetscInt, PetscInt> owned_rows(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm,
+                                                bool set_structure, const std::vector<PetscInt>& overlap = {}) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
@@ -158,55 +157,48 @@ inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm 
     std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
     rs.set_structure(hi - lo, lo, mine, overlap);
   }
-  auto owned = [lo = lo, hi = hi](PetscInt b) { return b >= lo && b < hi; };
-  rs.begin_assembly();
-  const Block6 drag = drag_block(sys.drag);
-  for (PetscInt i = lo; i < hi; ++i) rs.add_block(i, i, drag);
-  for (const auto& p : sys.pairs) {
-    const Block6 minus = negated(p.k);
-    if (owned(p.i)) {
-      rs.add_block(p.i, p.i, p.k);
-      rs.add_block(p.i, p.j, minus);
-    }
-    if (owned(p.j)) {
-      rs.add_block(p.j, p.j, p.k);
-      rs.add_block(p.j, p.i, minus);
-    }
-  }
-  rs.end_assembly();
+  return {lo, hi};
 }
 
-// The same matrix through assemble_all: each rank fills the row-major values of its structure
-// slots (structure_slot) in the same addition order as `assemble`, then hands them over at once.
-inline void assemble_values(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm,
-                            bool set_structure = true) {
-  int rank = 0, size = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
-  auto [lo, hi] = owned_range(sys.n_particles, rank, size);
-  if (set_structure) {
-    auto all = sys.columns();
-    std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
-    rs.set_structure(hi - lo, lo, mine, {});
-  }
-  std::vector<double> values(36 * rs.structure_blocks(), 0.0);
-  auto add = [&](PetscInt row, PetscInt col, const Block6& b) {
-    double* v = values.data() + 36 * rs.structure_slot(row, col);
-    for (int k = 0; k < 36; ++k) v[k] += b[k];
-  };
+// The additions to the rows [lo, hi): first the drag, then the pair blocks in pair order, so
+// that every entry sees the same additions in the same order on any rank count.
+template <class Add>
+void for_each_owned_addition(const SyntheticSystem& sys, PetscInt lo, PetscInt hi, Add add) {
+  auto owned = [lo, hi](PetscInt b) { return b >= lo && b < hi; };
   const Block6 drag = drag_block(sys.drag);
   for (PetscInt i = lo; i < hi; ++i) add(i, i, drag);
   for (const auto& p : sys.pairs) {
     const Block6 minus = negated(p.k);
-    if (p.i >= lo && p.i < hi) {
+    if (owned(p.i)) {
       add(p.i, p.i, p.k);
       add(p.i, p.j, minus);
     }
-    if (p.j >= lo && p.j < hi) {
+    if (owned(p.j)) {
       add(p.j, p.j, p.k);
       add(p.j, p.i, minus);
     }
   }
+}
+
+// Structure + assembly through add_block (MatSetValuesBlocked with ADD_VALUES).
+inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm, bool set_structure = true,
+                     const std::vector<PetscInt>& overlap = {}) {
+  const auto [lo, hi] = owned_rows(rs, sys, comm, set_structure, overlap);
+  rs.begin_assembly();
+  for_each_owned_addition(sys, lo, hi, [&](PetscInt r, PetscInt c, const Block6& b) { rs.add_block(r, c, b); });
+  rs.end_assembly();
+}
+
+// The same matrix through assemble_all: the row-major values of this rank's structure slots
+// (structure_slot), filled in the same order, handed over at once.
+inline void assemble_values(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm,
+                            bool set_structure = true) {
+  const auto [lo, hi] = owned_rows(rs, sys, comm, set_structure);
+  std::vector<double> values(36 * rs.structure_blocks(), 0.0);
+  for_each_owned_addition(sys, lo, hi, [&](PetscInt r, PetscInt c, const Block6& b) {
+    double* v = values.data() + 36 * rs.structure_slot(r, c);
+    for (int k = 0; k < 36; ++k) v[k] += b[k];
+  });
   rs.assemble_all(values);
 }
 

@@ -5,6 +5,7 @@
 #include <mpi.h>
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -75,6 +76,17 @@ std::vector<double> dense_cholesky_solve(std::vector<double> a, std::vector<doub
   return b;
 }
 
+// On rank 0: how many entries of the gathered dense matrix `a` differ from the serial dense
+// assembly of `sys` (0 on other ranks).
+std::size_t entries_differing_from_dense(const std::vector<double>& a, const SyntheticSystem& sys) {
+  if (comm_rank() != 0) return 0;
+  const auto ref = dense_reference(sys);
+  if (a.size() != ref.size()) return std::max(a.size(), ref.size());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) differing += a[k] != ref[k];
+  return differing;
+}
+
 double relative_difference(const std::vector<double>& x, const std::vector<double>& ref) {
   double num = 0, den = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -131,14 +143,7 @@ TEST(ResistanceSystem, GatheredMatrixEqualsSerialDenseAssemblyBitwise) {
   const auto sys = make_synthetic(300, 1.0, 2, 30);
   ResistanceSystem rs(PETSC_COMM_WORLD);
   assemble(rs, sys, PETSC_COMM_WORLD);
-  const auto a = rs.gather_dense();
-  if (comm_rank() == 0) {
-    const auto ref = dense_reference(sys);
-    ASSERT_EQ(a.size(), ref.size());
-    std::size_t differing = 0;
-    for (std::size_t k = 0; k < ref.size(); ++k) differing += a[k] != ref[k];
-    EXPECT_EQ(differing, 0u) << "entries differing from the serial dense assembly";
-  }
+  EXPECT_EQ(entries_differing_from_dense(rs.gather_dense(), sys), 0u) << "entries differing from the serial dense assembly";
   // The sorted triplets store exactly the declared block pattern (36 entries per block).
   const auto t = rs.gather_triplets();
   if (comm_rank() == 0) {
@@ -160,14 +165,7 @@ TEST(ResistanceSystem, DirectValueWritesGiveTheSerialDenseAssemblyBitwise) {
     // pass 1: the same structure (same seed), new values
     assemble_values(rs, sys, PETSC_COMM_WORLD, pass == 0);
     EXPECT_TRUE(rs.writes_values_directly()) << rs.matrix_type();
-    const auto a = rs.gather_dense();
-    if (comm_rank() == 0) {
-      const auto ref = dense_reference(sys);
-      ASSERT_EQ(a.size(), ref.size());
-      std::size_t differing = 0;
-      for (std::size_t k = 0; k < ref.size(); ++k) differing += a[k] != ref[k];
-      EXPECT_EQ(differing, 0u) << "pass " << pass;
-    }
+    EXPECT_EQ(entries_differing_from_dense(rs.gather_dense(), sys), 0u) << "pass " << pass;
   }
 }
 

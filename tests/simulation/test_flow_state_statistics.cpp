@@ -149,29 +149,36 @@ TEST(FlowState, HighStressArrestWithFrictionalNetworkIsShearJammed) {
   EXPECT_EQ(*d.arrested(0.1), FlowState::unyielded);  // no frictional network
 }
 
+// The verdicts met on the way through a run at `sigma` with the given rate history over
+// [0, t_end) (frictional network: f = 0.9).
+template <class Rate>
+std::vector<FlowState> verdicts_along(const FlowStateCriteria& c, double sigma, double t_end, Rate rate_at) {
+  FlowStateDetector d(c, sigma);
+  double strain = 0.0;
+  std::vector<FlowState> seen;
+  for (double t = 0.0; t < t_end; t += 0.01) {
+    const double rate = rate_at(t);
+    strain += rate * 0.01;
+    d.record(t, strain, rate);
+    if (auto v = d.arrested(0.9)) seen.push_back(*v);
+  }
+  return seen;
+}
+
+bool called_shear_jammed(const std::vector<FlowState>& seen) {
+  return std::find(seen.begin(), seen.end(), FlowState::shear_jammed) != seen.end();
+}
+
 // After a jump to high stress a flowing suspension can stall for a few time units while its
 // contact network forms, then flow again: a stall shorter than min_rest_time is no arrest,
 // although it is longer than rest_time stress times (2.5 time units at 20 sigma0).
 TEST(FlowState, ShortStallAtHighStressIsNotAnArrest) {
   const double sigma = 20.0, steady_rate = sigma / 550.0;
-  // Flow, a 4-unit stall, flow again; the verdicts met on the way.
-  auto verdicts = [&](FlowStateCriteria c) {
-    FlowStateDetector d(c, sigma);
-    double strain = 0.0;
-    std::vector<FlowState> seen;
-    for (double t = 0.0; t < 40.0; t += 0.01) {
-      const double rate = (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate;
-      strain += rate * 0.01;
-      d.record(t, strain, rate);
-      if (auto v = d.arrested(0.9)) seen.push_back(*v);
-    }
-    return seen;
-  };
-  EXPECT_TRUE(verdicts(defaults()).empty());
+  auto stall = [&](double t) { return (t > 1.0 && t < 5.0) ? 1e-4 : steady_rate; };  // a 4-unit stall
+  EXPECT_TRUE(verdicts_along(defaults(), sigma, 40.0, stall).empty());
   FlowStateCriteria bare = defaults();
   bare.min_rest_time = 0.0;  // the bare 2.5-unit window calls the stall a jam
-  const auto seen = verdicts(bare);
-  EXPECT_NE(std::find(seen.begin(), seen.end(), FlowState::shear_jammed), seen.end());
+  EXPECT_TRUE(called_shear_jammed(verdicts_along(bare, sigma, 40.0, stall)));
 }
 
 // Near the frictional jamming fraction a flowing suspension can creep for tens of time units
@@ -179,24 +186,12 @@ TEST(FlowState, ShortStallAtHighStressIsNotAnArrest) {
 // 0.0008-0.003 for about 30 time units, then flowed again (bench/results/flow_curves_phi056_s7.md).
 // The floor of 10 time units called that a jam; the default floor of 50 does not.
 TEST(FlowState, ThirtyUnitCreepNearJammingIsNotAnArrest) {
-  const double sigma = 10.0, flowing = 0.012, creeping = 0.0008;
-  auto verdicts = [&](FlowStateCriteria c) {
-    FlowStateDetector d(c, sigma);
-    double strain = 0.0;
-    std::vector<FlowState> seen;
-    for (double t = 0.0; t < 150.0; t += 0.01) {
-      const double rate = (t > 20.0 && t < 50.0) ? creeping : flowing;
-      strain += rate * 0.01;
-      d.record(t, strain, rate);
-      if (auto v = d.arrested(0.9)) seen.push_back(*v);
-    }
-    return seen;
-  };
-  EXPECT_TRUE(verdicts(defaults()).empty());
+  const double sigma = 10.0;
+  auto creep = [](double t) { return (t > 20.0 && t < 50.0) ? 0.0008 : 0.012; };
+  EXPECT_TRUE(verdicts_along(defaults(), sigma, 150.0, creep).empty());
   FlowStateCriteria old = defaults();
   old.min_rest_time = 10.0;
-  const auto seen = verdicts(old);
-  EXPECT_NE(std::find(seen.begin(), seen.end(), FlowState::shear_jammed), seen.end());
+  EXPECT_TRUE(called_shear_jammed(verdicts_along(old, sigma, 150.0, creep)));
 }
 
 TEST(FlowState, SerialiseRestoreGivesTheSameVerdicts) {
