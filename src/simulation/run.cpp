@@ -268,7 +268,7 @@ void Run::snapshot() {
                                         pairs::matrix_pairs(state_.le, s, domain_->pairs(), model_, domain_->list().skin()),
                                         model_);
   for (const auto& p : ps) {
-    if (p.i >= s.n_owned) continue;  // each pair once: on the owner of its lower gid
+    if (!p.counted_here(s.n_owned)) continue;  // each pair once, on one rank
     const double ai = s.radius[p.i], aj = s.radius[p.j];
     if (p.contact) {
       const auto* h = state_.contacts.find({s.gid[p.i], s.gid[p.j]});

@@ -5,7 +5,7 @@
 namespace jamflow::stress {
 
 // Each pair's whole stresslet is added on one rank, the one that owns its particle i
-// (PairState::stress_here): the sum over ranks counts every pair once, and a pair cut by the
+// (PairState::counted_here): the sum over ranks counts every pair once, and a pair cut by the
 // decomposition is evaluated once, not on both ranks. (The per-particle attribution of
 // method 7 -- a_i/a_s of a contact xF to i -- only matters for per-particle stresses, which
 // these sums are not.)
@@ -16,7 +16,7 @@ VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::
   VelocityStress out;
   const Vec3 omega_inf = LeesEdwards::affine_angular_velocity(affine_rate);
   for (const auto& p : ps) {
-    if (!p.stress_here(s.n_owned)) continue;
+    if (!p.counted_here(s.n_owned)) continue;
     if (p.lubricated) {
       const auto st = interactions::velocity_stresslet(p.coef, p.n, u[p.i], w[p.i], u[p.j], w[p.j], m.lubrication,
                                                        m.rotational);
@@ -38,7 +38,7 @@ SymTensor strain_stress(const ParticleStore& s, const std::vector<pairs::PairSta
   SymTensor acc;
   const SymTensor e = pairs::unit_strain_rate();
   for (const auto& p : ps) {
-    if (!p.lubricated || !p.stress_here(s.n_owned)) continue;
+    if (!p.lubricated || !p.counted_here(s.n_owned)) continue;
     const auto st = interactions::strain_stresslet(p.coef, p.n, e, m.lubrication);
     acc += st.si + st.sj;
   }
@@ -49,7 +49,7 @@ SymTensor spring_stress(const ParticleStore& s, const std::vector<pairs::PairSta
                         const pairs::ContactBook& contacts, const pairs::InteractionModel& m) {
   SymTensor acc;
   for (const auto& p : ps) {
-    if (!p.contact || !p.stress_here(s.n_owned)) continue;
+    if (!p.contact || !p.counted_here(s.n_owned)) continue;
     const auto* h = contacts.find({s.gid[p.i], s.gid[p.j]});
     const auto f = interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
     acc += interactions::pair_force_stress(p.r, f.fi);
@@ -62,7 +62,7 @@ SymTensor repulsion_stress(const ParticleStore& s, const std::vector<pairs::Pair
   SymTensor acc;
   if (!m.repulsion) return acc;
   for (const auto& p : ps) {
-    if (!p.stress_here(s.n_owned)) continue;
+    if (!p.counted_here(s.n_owned)) continue;
     if (!(p.conservative && p.dist < m.lubrication_range(s.radius[p.i], s.radius[p.j]))) continue;
     const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
     acc += interactions::pair_force_stress(p.r, fi);
@@ -75,7 +75,7 @@ SymTensor attraction_stress(const ParticleStore& s, const std::vector<pairs::Pai
   SymTensor acc;
   if (!m.has_attraction()) return acc;
   for (const auto& p : ps) {
-    if (!p.conservative || !p.stress_here(s.n_owned)) continue;
+    if (!p.conservative || !p.counted_here(s.n_owned)) continue;
     const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
     acc += interactions::pair_force_stress(p.r, fi);
   }

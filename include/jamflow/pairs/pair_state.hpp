@@ -37,9 +37,10 @@ struct PairState {
     if (i >= n_owned) return interactions::BlockRows::of_j;
     return j >= n_owned ? interactions::BlockRows::of_i : interactions::BlockRows::both;
   }
-  /// Whether this rank accounts for the pair's whole stresslet: the rank that owns i (the
-  /// lower gid). A pair cut by the decomposition is thus counted once, by one rank.
-  bool stress_here(std::size_t n_owned) const { return i < n_owned; }
+  /// Whether this rank accounts for the pair once for all ranks (its whole stresslet, its
+  /// snapshot record): the rank that owns i, the lower gid. A pair cut by the decomposition
+  /// is thus counted by one rank.
+  bool counted_here(std::size_t n_owned) const { return i < n_owned; }
 };
 
 /// Geometry and activation of every listed pair. `in_matrix[k]` says whether pair k has a
