@@ -561,6 +561,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["stress"] = stress;
   j["shear_rate"] = estimate_json(ss.rate);
   j["eta_r"] = estimate_json(ss.eta_r);
+  j["eta_r"]["stderr_correlated"] = ss.eta_r_stderr_correlated;
   j["N1"] = estimate_json(ss.N1);
   j["N2"] = estimate_json(ss.N2);
   j["pressure"] = estimate_json(ss.pressure);
@@ -573,6 +574,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["max_overlap"] = estimate_json(ss.max_overlap);
   j["statistics"] = {{"transient", scene_.statistics.transient}, {"blocks", ss.blocks},
                      {"rows", ss.rows_used}, {"strain_from", ss.strain_from}, {"strain_to", ss.strain_to},
+                     {"decorrelation_strain", ss.decorrelation_strain},
                      // An arrested run has no steady flow: its averages describe the approach to arrest.
                      {"meaning", state == FlowState::flowing ? "steady state after the transient"
                                                              : "approach to arrest, not a steady state"}};

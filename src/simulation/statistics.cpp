@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "jamflow/input_error.hpp"
+#include "jamflow/simulation/autocorrelation.hpp"
 
 namespace jamflow::simulation {
 
@@ -70,6 +71,26 @@ Estimate mean_and_error(const std::vector<double>& x) {
 }
 }  // namespace
 
+namespace {
+/// In stress control eta_r = sigma <dt/dstrain> over the rows [first, end), so its relative
+/// error is that of the mean time per strain of the row intervals (docs/flow-states.md,
+/// "Correlated errors"). Intervals without strain (an arrested run) are skipped.
+void add_correlated_error(const std::vector<RheologyRow>& rows, std::size_t first, SteadyState& ss) {
+  std::vector<double> time_per_strain, spacing;
+  for (std::size_t k = first; k < rows.size(); ++k) {
+    const double d_strain = rows[k].strain - rows[k - 1].strain;
+    if (!(std::abs(d_strain) > 0.0)) continue;
+    time_per_strain.push_back((rows[k].time - rows[k - 1].time) / std::abs(d_strain));
+    spacing.push_back(std::abs(d_strain));
+  }
+  if (time_per_strain.size() < 4) return;
+  const CorrelatedMean c = correlated_mean(time_per_strain);
+  if (c.mean > 0.0) ss.eta_r_stderr_correlated = std::abs(ss.eta_r.mean) * c.stderr / c.mean;
+  std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2, spacing.end());
+  ss.decorrelation_strain = 2.0 * c.tau_int * spacing[spacing.size() / 2];
+}
+}  // namespace
+
 SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient, int blocks) {
   SteadyState ss;
   if (rows.size() < 2) return ss;
@@ -121,6 +142,7 @@ SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient,
   ss.contacts_per_particle = mean_and_error(z);
   ss.frictional_fraction = mean_and_error(f);
   ss.max_overlap = mean_and_error(ov);
+  add_correlated_error(rows, first, ss);
   return ss;
 }
 
@@ -129,7 +151,7 @@ bool target_error_reached(const std::vector<RheologyRow>& rows, const TargetErro
   if (rows.back().strain - rows.front().strain < t.min_strain) return false;
   const SteadyState ss = steady_state(rows, t.transient, t.blocks);
   if (ss.blocks < t.blocks || !(ss.eta_r.mean > 0.0)) return false;
-  return ss.eta_r.stderr <= t.relative_error * ss.eta_r.mean;
+  return std::max(ss.eta_r.stderr, ss.eta_r_stderr_correlated) <= t.relative_error * ss.eta_r.mean;
 }
 
 }  // namespace jamflow::simulation

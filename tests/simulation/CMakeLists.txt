@@ -14,6 +14,7 @@ endforeach()
 
 jamflow_add_gtest(NAME test_solver_fallback SOURCES test_solver_fallback.cpp LIBS jamflow::simulation)
 jamflow_add_gtest(NAME test_flow_state_statistics SOURCES test_flow_state_statistics.cpp LIBS jamflow::simulation)
+jamflow_add_gtest(NAME test_autocorrelation SOURCES test_autocorrelation.cpp LIBS jamflow::simulation)
 jamflow_add_gtest(NAME test_solver_overlap SOURCES test_solver_overlap.cpp LIBS jamflow::simulation RANKS 1 2)
 jamflow_add_gtest(NAME test_step_control SOURCES test_step_control.cpp LIBS jamflow::simulation)
 jamflow_add_gtest(NAME test_checkpoint_input SOURCES test_checkpoint_input.cpp LIBS jamflow::simulation)

@@ -36,6 +36,11 @@ struct SteadyState {
   Estimate contacts_per_particle, frictional_fraction, max_overlap;
   int rows_used = 0, blocks = 0;
   double strain_from = 0.0, strain_to = 0.0;
+  /// The error of eta_r from the autocorrelation of the rows' time per strain (independent
+  /// of the blocks), and the strain between effectively independent rows, 2 tau_int x the
+  /// row spacing (docs/flow-states.md, "Correlated errors").
+  double eta_r_stderr_correlated = 0.0;
+  double decorrelation_strain = 0.0;
 };
 
 /// Average rows after the first `transient` fraction of the strain range, with `blocks`
@@ -53,8 +58,10 @@ struct TargetError {
 };
 
 /// Whether the steady state of `rows` (the same average summary.json reports) has a relative
-/// eta_r error at most the target: only after min_strain, and only with every block filled
-/// (an error bar from fewer blocks than asked is itself too uncertain to stop on).
+/// eta_r error at most the target: only after min_strain, only with every block filled
+/// (an error bar from fewer blocks than asked is itself too uncertain to stop on), and with
+/// the larger of the block error and the correlated error (blocks shorter than the
+/// decorrelation strain underestimate the error).
 bool target_error_reached(const std::vector<RheologyRow>& rows, const TargetError& target);
 
 }  // namespace jamflow::simulation
