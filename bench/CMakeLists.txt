@@ -67,6 +67,9 @@ if(JAMFLOW_BUILD_TESTS)
   # The speed-against-error comparison: LF_DEM axes and Lees-Edwards images.
   add_test(NAME engine_bench_selftest COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/engine_bench.py --self-test)
   set_tests_properties(engine_bench_selftest PROPERTIES LABELS unit TIMEOUT 30)
+  # The decorrelation-strain estimator against AR(1) series with exact tau_int.
+  add_test(NAME decorrelation_selftest COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/decorrelation.py --self-test)
+  set_tests_properties(decorrelation_selftest PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 
 # ---- solver-partition study (issue 4): CG iterations of 2-block Jacobi for several partitions ----
