@@ -13,7 +13,8 @@ runs/reproduction/<part>/<point>/ to docs/reproduction/points/<part>/<point>/ (s
 committed), then writes docs/reproduction/flow_curves.csv: `jamflow collect`'s columns
 (docs/output-formats.md) with run_dir relative to the repository, plus what each point cost
 and why it ended (seed, strain, steps, wall_seconds, cpu_seconds_per_strain, end_reason,
-version). The figures and verdicts are made from that table alone.
+version) and eta_r's error from its autocorrelation time with the decorrelation strain
+(eta_r_err_correlated, decorrelation_strain; docs/flow-states.md "Correlated errors"). The figures and verdicts are made from that table alone.
 """
 import argparse
 import csv
@@ -29,7 +30,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARTS = ["r1_phi056", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]
 RUNS = os.path.join(ROOT, "runs", "reproduction")
 DOCS = os.path.join(ROOT, "docs", "reproduction")
-EXTRA = ["seed", "strain", "steps", "wall_seconds", "cpu_seconds_per_strain", "end_reason", "version"]
+EXTRA = ["seed", "strain", "steps", "wall_seconds", "cpu_seconds_per_strain", "end_reason", "version",
+         "eta_r_err_correlated", "decorrelation_strain"]
 
 
 def default_jamflow():
@@ -54,7 +56,22 @@ def finished_points():
         yield os.path.basename(os.path.dirname(point)), os.path.basename(point), point
 
 
-def extra_columns(summary, timings):
+def correlated_error(summary, point):
+    """(eta_r error from the autocorrelation time, decorrelation strain): summary.json's own
+    (docs/flow-states.md, "Correlated errors") or, for runs older than it, the same estimate
+    from the run's rheology.csv (bench/decorrelation.py)."""
+    if "stderr_correlated" in summary.get("eta_r", {}):
+        return summary["eta_r"]["stderr_correlated"], summary["statistics"].get("decorrelation_strain", "")
+    sys.path.insert(0, os.path.join(ROOT, "bench"))
+    import decorrelation
+    r = decorrelation.analyse_run(point, "time_per_strain", 0.05) if os.path.exists(
+        os.path.join(point, "rheology.csv")) else None
+    if r is None:
+        return "", ""
+    return float(r["rel_err_tau"]) * summary["eta_r"]["mean"], float(r["gamma_c"])
+
+
+def extra_columns(summary, timings, point):
     ranks = summary.get("ranks", 1)
     strain = summary.get("strain", 0.0)
     wall = summary.get("wall_seconds", 0.0)
@@ -67,6 +84,8 @@ def extra_columns(summary, timings):
         "cpu_seconds_per_strain": f"{ranks * wall / strain:.1f}" if strain > 0 else "",
         "end_reason": summary.get("end_reason", ""),
         "version": summary.get("version", ""),
+        **dict(zip(("eta_r_err_correlated", "decorrelation_strain"),
+                   (f"{v:.6g}" if v != "" else "" for v in correlated_error(summary, point)))),
     }
 
 
@@ -86,7 +105,7 @@ def harvest(args):
             with open(os.path.join(point, "timings.json")) as f:
                 timings = json.load(f)
         rel = os.path.relpath(dest, ROOT)
-        rows_extra[rel] = extra_columns(summary, timings)
+        rows_extra[rel] = extra_columns(summary, timings, point)
         dirs.append(dest)
     if not dirs:
         print("harvest: no finished point yet")
