@@ -384,7 +384,8 @@ std::vector<Field> make_fields() {
       .real("kn_per_stress", &S::Contact::kn_per_stress, "> 0")
       .real("kt_ratio", &S::Contact::kt_ratio, "[0, 10]")
       .real("overlap_target", &S::Contact::overlap_target, "(0, 0.2]")
-      .real("relaxation_time", &S::Contact::relaxation_time, "> 0");
+      .real("relaxation_time", &S::Contact::relaxation_time, "> 0")
+      .integer("adapt_steps", &S::Contact::adapt_steps, "[1, 1000000000]");
   section(f, "repulsion", &S::repulsion)
       .real("debye_length", &S::Repulsion::debye_length, "(0, 1]")
       .boolean("enabled", &S::Repulsion::enabled);

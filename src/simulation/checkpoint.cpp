@@ -67,10 +67,11 @@ void check_scalars(const std::string& path, const Checkpoint& c) {
   finite("next_output", c.clocks.next_output);
   finite("next_snapshot", c.clocks.next_snapshot);
   finite("next_checkpoint", c.clocks.next_checkpoint);
+  finite("adaptation_max_overlap", c.clocks.since_adaptation.max_overlap);
   if (!(std::isfinite(c.kn) && c.kn > 0.0)) refuse(path, "attribute kn = " + std::to_string(c.kn) + " is not > 0");
   if (c.ranks < 1) refuse(path, "attribute ranks = " + std::to_string(c.ranks) + " is not >= 1");
-  if (c.step < 0 || c.clocks.snapshot_index < 0 || c.clocks.interval.steps < 0)
-    refuse(path, "attribute step, snapshot_index or interval_steps is negative");
+  if (c.step < 0 || c.clocks.snapshot_index < 0 || c.clocks.interval.steps < 0 || c.clocks.since_adaptation.steps < 0)
+    refuse(path, "attribute step, snapshot_index, interval_steps or adaptation_steps is negative");
   for (std::size_t k = 0; k < c.owners.size(); ++k)
     if (c.owners[k] < 0 || c.owners[k] >= c.ranks)
       refuse(path, "dataset /decomposition/owners row " + std::to_string(k) + ": rank " + std::to_string(c.owners[k]) +
@@ -126,6 +127,8 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::Si
   w.attribute("interval_dt_sum", clocks.interval.dt_sum);
   w.attribute("interval_steps", static_cast<std::int64_t>(clocks.interval.steps));
   w.attribute("interval_cg", static_cast<std::int64_t>(clocks.interval.cg));
+  w.attribute("adaptation_max_overlap", clocks.since_adaptation.max_overlap);
+  w.attribute("adaptation_steps", static_cast<std::int64_t>(clocks.since_adaptation.steps));
   w.attribute("format", std::string("jamflow-checkpoint-1"));
   w.close();
 }
@@ -166,6 +169,12 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   c.clocks.interval.dt_sum = r.attribute_double("interval_dt_sum");
   c.clocks.interval.steps = r.attribute_int64("interval_steps");
   c.clocks.interval.cg = r.attribute_int64("interval_cg");
+  // Absent from checkpoints written before kn adapted between rows: the row interval's.
+  c.clocks.since_adaptation = c.clocks.interval;
+  if (r.has_attribute("adaptation_steps")) {
+    c.clocks.since_adaptation.max_overlap = r.attribute_double("adaptation_max_overlap");
+    c.clocks.since_adaptation.steps = r.attribute_int64("adaptation_steps");
+  }
   check_scalars(path, c);
   check_contacts(path, c);
   const std::string problem = implausibility(

@@ -119,6 +119,7 @@ class Run {
   void write_failure(const std::string& why, bool with_rank) const;  ///< failure.json
   void write_row();
   void adapt_stiffness(double max_overlap);
+  void adapt_stiffness_between_rows();
   void checkpoint();
   void snapshot();
   void finish(FlowState state);
@@ -282,8 +283,12 @@ void Run::write_row() {
   r.kn = model_.contact.kn;
   rows_.push_back(r);
   if (root()) table_->append_row(to_values(r));
-  if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive) adapt_stiffness(r.max_overlap);
+  // Adapt on the overlaps since the last adaptation: the row interval's, unless a slow run
+  // adapted between rows (adapt_steps).
+  if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive)
+    adapt_stiffness(std::max(o.max_overlap, clocks_.since_adaptation.max_overlap));
   clocks_.interval = Interval{};
+  clocks_.since_adaptation = Interval{};
   timings_.output += MPI_Wtime() - t0;
 }
 
@@ -293,6 +298,17 @@ void Run::adapt_stiffness(double max_overlap) {
   if (max_overlap <= 0.0) return;
   const double factor = std::clamp(max_overlap / scene_.contact.overlap_target, 0.7, 1.5);
   model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, config::kAdaptiveKnMin, config::kAdaptiveKnMax));
+}
+
+void Run::adapt_stiffness_between_rows() {
+  // A creeping or arresting run writes rows rarely (they come every data_interval of strain),
+  // and its kn would stay where a faster phase left it: too stiff, so the tangential and
+  // normal contact modes hold dt far below what the physics needs (docs/flow-states.md,
+  // "Contact stiffness"). Every rank holds the same reduced overlap and step count.
+  if (scene_.contact.stiffness != config::ContactStiffness::adaptive) return;
+  if (clocks_.since_adaptation.steps < scene_.contact.adapt_steps) return;
+  adapt_stiffness(clocks_.since_adaptation.max_overlap);
+  clocks_.since_adaptation = Interval{};
 }
 
 void Run::checkpoint() {
@@ -380,6 +396,8 @@ int Run::loop() {
       const auto rep = integrator_->step(state_, drive_, target - strain);
       timings_.add(rep);
       clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
+      clocks_.since_adaptation.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
+      adapt_stiffness_between_rows();
       detector_->record(state_.time, run_strain(), rep.rate_start);
       const double s_now = run_strain();
       if (s_now >= target - tol) {

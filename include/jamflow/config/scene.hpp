@@ -67,9 +67,10 @@ struct Scene {
     double kt_ratio = 0.5;           ///< kt/kn
     double overlap_target = 0.03;    ///< a, target largest overlap (adaptive)
     double relaxation_time = 1e-3;   ///< tau_n, normal dashpot time
+    int adapt_steps = 1000;          ///< adaptive: also adapt after this many steps without a row
     auto tie() const {
       return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target,
-                      relaxation_time);
+                      relaxation_time, adapt_steps);
     }
   };
   struct Repulsion {

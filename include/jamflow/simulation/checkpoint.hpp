@@ -30,6 +30,9 @@ struct Clocks {
   double next_output = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;
   long long snapshot_index = 0;
   Interval interval;
+  /// Steps and largest overlap since adaptive kn last adapted (docs/flow-states.md,
+  /// "Contact stiffness"): equal to `interval` unless a slow run adapted between rows.
+  Interval since_adaptation;
 };
 
 struct Checkpoint {
