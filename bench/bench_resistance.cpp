@@ -215,7 +215,7 @@ std::unique_ptr<PreparedCase> prepare_case(const CaseSpec& spec, const Configura
   // Right-hand side: flow-driven forces at unit rate plus repulsion (force balance, method 5.1).
   const pairs::ForceTerms f = pairs::evaluate_forces(c->store, c->pair_states, c->contacts, model);
   c->rhs.resize(f.flow.size());
-  for (std::size_t k = 0; k < c->rhs.size(); ++k) c->rhs[k] = f.flow[k] + f.repulsion[k];
+  for (std::size_t k = 0; k < c->rhs.size(); ++k) c->rhs[k] = f.flow[k] + f.of("repulsion")[k];
   c->seconds_domain = MPI_Wtime() - t1;
   count_pairs(*c, comm);
   return c;

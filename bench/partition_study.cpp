@@ -374,7 +374,7 @@ Study prepare(const std::string& path) {
   for (int i = 0; i < s.n; ++i) {
     const auto b = domain.block_index()[i];
     s.position[b] = store.position[i];
-    for (int d = 0; d < 6; ++d) s.rhs_flow[6 * b + d] = f.flow[6 * i + d] + f.repulsion[6 * i + d];
+    for (int d = 0; d < 6; ++d) s.rhs_flow[6 * b + d] = f.flow[6 * i + d] + f.of("repulsion")[6 * i + d];
   }
   std::mt19937_64 rng(7);
   std::normal_distribution<double> normal;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "jamflow/hydro/assembly.hpp"
+#include "jamflow/pairs/kinds.hpp"
 
 namespace jamflow::dynamics {
 
@@ -68,6 +69,47 @@ std::vector<PetscInt> overlap_blocks(const Domain& d, const ParticleStore& s, do
   return out;  // ResistanceSystem sorts and removes the images of one particle
 }
 
+constexpr std::size_t kHydro = 0;  // contribution_names puts the hydrodynamic one first
+
+/// This rank's stress sums of each contribution (docs/method.md section 8), split into the
+/// part proportional to the rate (at unit rate) and the rate-independent part.
+struct BreakdownParts {
+  std::vector<SymTensor> proportional, independent;
+  std::vector<bool> has_proportional, has_independent;
+};
+
+BreakdownParts breakdown_parts(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
+                               const pairs::InteractionModel& m, const pairs::ForceTerms& f,
+                               const std::vector<Field>& driven, const SymTensor& me,
+                               const stress::VelocityStress& vs_flow, bool root, double volume) {
+  const std::size_t n = f.names.size();
+  const std::size_t lubrication = pairs::index_of(f.names, pairs::kLubrication.contribution);
+  const std::size_t dashpot = pairs::index_of(f.names, pairs::kDashpot.contribution);
+  BreakdownParts b{std::vector<SymTensor>(n), std::vector<SymTensor>(n), std::vector<bool>(n, false),
+                   std::vector<bool>(n, false)};
+  // Rate-proportional: the solvent, M:E and the lubrication G:U of the flow to lubrication's
+  // contribution; the dashpot of the flow (with its affine part) to the dashpot's.
+  b.proportional[lubrication] += me;
+  b.proportional[lubrication] += vs_flow.lubrication;
+  if (root) b.proportional[lubrication] += stress::solvent_stress_times_volume(volume);
+  b.proportional[dashpot] += vs_flow.dashpot;
+  b.has_proportional[lubrication] = b.has_proportional[dashpot] = true;
+  // Rate-independent: each contribution's stresslets and the lubrication G:U of the
+  // velocities its forces drive (lubrication follows its driver); the dashpot of every
+  // driven field goes to the dashpot's contribution.
+  std::vector<stress::VelocityStress> vs(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (c == kHydro) continue;
+    vs[c] = stress::velocity_stress(s, ps, driven[c].u, driven[c].w, 0.0, m);
+    b.independent[c] += f.stress[c];
+    b.independent[c] += vs[c].lubrication;
+    b.has_independent[c] = true;
+  }
+  for (std::size_t c = 0; c < n; ++c)
+    if (c != kHydro) b.independent[dashpot] += vs[c].dashpot;
+  return b;
+}
+
 }  // namespace
 
 VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const SolverSettings& settings)
@@ -111,9 +153,11 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
   };
 
   const bool need_split = drive.control == Control::stress || breakdown != nullptr;
+  std::vector<const std::vector<double>*> rate_independent;  // the force terms of every contribution
+  for (const auto& term : f.forces) rate_independent.push_back(&term);
   if (!need_split) {
     // Rate control, no stress needed: one solve of rate * flow + forces.
-    std::vector<double> rhs = sum_terms({&f.contact, &f.repulsion, &f.attraction}, n6);
+    std::vector<double> rhs = sum_terms(rate_independent, n6);
     for (std::size_t k = 0; k < n6; ++k) rhs[k] += drive.target * f.flow[k];
     Field v = to_field(d, s, solve_slot(rhs, 0));
     mo.seconds_solve = MPI_Wtime() - t1;
@@ -124,57 +168,50 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
     return mo;
   }
 
-  // Rate-proportional part (slot 0) and rate-independent part(s).
+  // Rate-proportional part (slot 0) and rate-independent part(s): with a breakdown, one
+  // solve per contribution that has forces (slots 1, 2, ... in contribution order).
   Field flow = to_field(d, s, solve_slot(f.flow, 0));
-  std::vector<Field> kinds;  // contact, repulsion, attraction (only with a breakdown)
+  const std::size_t n_parts = f.names.size();
+  std::vector<Field> driven(n_parts);  // velocities driven by each contribution's forces
   Field indep;
   if (breakdown) {
     int slot = 1;
-    for (const auto* term : {&f.contact, &f.repulsion, &f.attraction}) {
-      if (term->empty() || all_zero(comm_, *term)) {
-        kinds.push_back(Field{std::vector<Vec3>(s.size()), std::vector<Vec3>(s.size())});
-      } else {
-        kinds.push_back(to_field(d, s, solve_slot(*term, slot)));
-      }
-      ++slot;
-    }
     indep.u.assign(s.size(), Vec3{});
     indep.w.assign(s.size(), Vec3{});
-    for (const auto& k : kinds)
+    for (std::size_t c = 0; c < n_parts; ++c) {
+      if (c == kHydro) continue;
+      const std::vector<double>& term = f.forces[c];
+      driven[c] = term.empty() || all_zero(comm_, term) ? Field{std::vector<Vec3>(s.size()), std::vector<Vec3>(s.size())}
+                                                        : to_field(d, s, solve_slot(term, slot));
+      ++slot;
       for (std::size_t i = 0; i < s.size(); ++i) {
-        indep.u[i] += k.u[i];
-        indep.w[i] += k.w[i];
+        indep.u[i] += driven[c].u[i];
+        indep.w[i] += driven[c].w[i];
       }
+    }
   } else {
-    indep = to_field(d, s, solve_slot(sum_terms({&f.contact, &f.repulsion, &f.attraction}, n6), 1));
+    indep = to_field(d, s, solve_slot(sum_terms(rate_independent, n6), 1));
   }
   double t2 = MPI_Wtime();
   mo.seconds_solve = t2 - t1;
 
   // Stress of each part (docs/method.md sections 6, 8): sigma_xy = rate * S_prop + S_indep.
+  const bool root = d.decomposition().rank() == 0;
   const auto vs_flow = stress::velocity_stress(s, ps, flow.u, flow.w, 1.0, m);
   const auto vs_indep = stress::velocity_stress(s, ps, indep.u, indep.w, 0.0, m);
-  SymTensor prop = stress::strain_stress(s, ps, m) + vs_flow.lubrication + vs_flow.dashpot;
-  if (d.decomposition().rank() == 0) prop += stress::solvent_stress_times_volume(volume);
-  const SymTensor spring = stress::spring_stress(s, ps, contacts, m);
-  const SymTensor rep = stress::repulsion_stress(s, ps, m);
-  const SymTensor att = stress::attraction_stress(s, ps, m);
-  const SymTensor indep_stress = spring + rep + att + vs_indep.lubrication + vs_indep.dashpot;
+  const SymTensor me = stress::strain_stress(s, ps, m);
+  SymTensor prop = me + vs_flow.lubrication + vs_flow.dashpot;
+  if (root) prop += stress::solvent_stress_times_volume(volume);
+  SymTensor indep_stress;
+  for (const SymTensor& t : f.stress) indep_stress += t;
+  indep_stress += vs_indep.lubrication;
+  indep_stress += vs_indep.dashpot;
 
   std::vector<SymTensor> local = {prop, indep_stress};
-  if (breakdown) {
-    const SymTensor ss = stress::strain_stress(s, ps, m);
-    SymTensor hydro_unit = ss + vs_flow.lubrication;
-    if (d.decomposition().rank() == 0) hydro_unit += stress::solvent_stress_times_volume(volume);
-    const auto vs_c = stress::velocity_stress(s, ps, kinds[0].u, kinds[0].w, 0.0, m);
-    const auto vs_r = stress::velocity_stress(s, ps, kinds[1].u, kinds[1].w, 0.0, m);
-    const auto vs_a = stress::velocity_stress(s, ps, kinds[2].u, kinds[2].w, 0.0, m);
-    local.push_back(hydro_unit);                                            // x rate
-    local.push_back(vs_flow.dashpot);                                       // x rate (contact)
-    local.push_back(spring + vs_c.lubrication + vs_c.dashpot + vs_r.dashpot + vs_a.dashpot);  // contact
-    local.push_back(rep + vs_r.lubrication);                                // repulsion
-    local.push_back(att + vs_a.lubrication);                                // attraction
-  }
+  const BreakdownParts parts = breakdown ? breakdown_parts(s, ps, m, f, driven, me, vs_flow, root, volume)
+                                         : BreakdownParts{};
+  local.insert(local.end(), parts.proportional.begin(), parts.proportional.end());
+  local.insert(local.end(), parts.independent.begin(), parts.independent.end());
   const std::vector<SymTensor> g = stress::finish(comm_, local, volume);
   mo.seconds_stress = MPI_Wtime() - t2;
 
@@ -196,10 +233,16 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
     mo.w[i] = indep.w[i] + mo.rate * flow.w[i];
   }
   if (breakdown) {
-    breakdown->hydrodynamic = mo.rate * g[2];
-    breakdown->contact = mo.rate * g[3] + g[4];
-    breakdown->repulsion = g[5];
-    breakdown->attraction = g[6];
+    breakdown->names = f.names;
+    breakdown->parts.assign(n_parts, SymTensor{});
+    for (std::size_t c = 0; c < n_parts; ++c) {
+      const SymTensor& p = g[2 + c];
+      const SymTensor& q = g[2 + n_parts + c];
+      // Only the parts a contribution has are combined (no "+ 0" on a part it lacks).
+      if (parts.has_proportional[c] && parts.has_independent[c]) breakdown->parts[c] = mo.rate * p + q;
+      else if (parts.has_proportional[c]) breakdown->parts[c] = mo.rate * p;
+      else breakdown->parts[c] = q;
+    }
   }
   return mo;
 }

@@ -42,9 +42,10 @@ std::string check_input(const SnapshotData& data) {
   for (std::size_t k = 0; k < m; ++k) {
     if (q.gids[k][0] >= q.gids[k][1])
       return "pairs: gids[" + std::to_string(k) + "] must satisfy lower < upper";
-    if (q.kind[k] < 0 || q.kind[k] > 2)
-      return "pairs: kind[" + std::to_string(k) + "] must be 0 (contact), 1 (repulsion) or 2 "
-             "(attraction)";
+    const bool named = q.kind_names.empty() || q.kind[k] < static_cast<std::int32_t>(q.kind_names.size());
+    if (q.kind[k] < 0 || !named)
+      return "pairs: kind[" + std::to_string(k) + "] must be in [0, " + std::to_string(q.kind_names.size()) +
+             ") (an index into kind_names)";
   }
   return "";
 }
@@ -73,6 +74,23 @@ std::vector<Vec3> gather_positions_by_gid(MPI_Comm comm, const ParticleView& p) 
   return by_gid;
 }
 
+/// The ranks' kind names as one comma-separated string: those of the rank with the longest
+/// list (a rank without pairs passes none); ranks that pass names must all pass these.
+std::string agreed_kind_names(MPI_Comm comm, const std::vector<std::string>& names) {
+  std::string mine;
+  for (const auto& n : names) mine += (mine.empty() ? "" : ",") + n;
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  struct { int length, rank; } in{static_cast<int>(mine.size()), rank}, out{0, 0};
+  MPI_Allreduce(&in, &out, 1, MPI_2INT, MPI_MAXLOC, comm);
+  std::string agreed = mine;
+  agreed.resize(static_cast<std::size_t>(out.length));
+  MPI_Bcast(agreed.data(), out.length, MPI_CHAR, out.rank, comm);
+  if (!all_true(comm, mine.empty() || mine == agreed))
+    throw std::invalid_argument("write_snapshot: ranks passed different pair kind names");
+  return agreed;
+}
+
 void write_pairs(H5Writer& w, MPI_Comm comm, const SnapshotData& data) {
   static const PairRecords no_pairs;
   const PairRecords& q = data.pairs != nullptr ? *data.pairs : no_pairs;
@@ -84,6 +102,7 @@ void write_pairs(H5Writer& w, MPI_Comm comm, const SnapshotData& data) {
   w.write_concat("pairs/force", as_doubles(q.force.data()), m, 3);
   w.write_concat("pairs/normal_force", q.normal_force.data(), m, 1);
   w.write_concat("pairs/separation", as_doubles(q.separation.data()), m, 3);
+  w.attribute("kind_names", agreed_kind_names(comm, q.kind_names), "/pairs");
 
   // Drawing aids for ParaView: line k runs from x_lower to x_lower + separation, so a pair
   // across the (Lees-Edwards) periodic boundary is drawn as a short line, not across the box.
@@ -161,6 +180,15 @@ std::string xdmf_text(const std::string& h5_name, const SnapshotFrame& frame, st
   }
   x << "  </Domain>\n</Xdmf>\n";
   return x.str();
+}
+
+/// "a,b,c" -> {"a", "b", "c"}; "" -> {}.
+std::vector<std::string> split_names(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string name;
+  while (std::getline(in, name, ',')) out.push_back(name);
+  return out;
 }
 
 std::vector<Vec3> to_vec3(const std::vector<double>& flat) {
@@ -264,6 +292,8 @@ SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path) {
     s.pairs.gids.resize(g.size() / 2);
     for (std::size_t k = 0; k < s.pairs.gids.size(); ++k) s.pairs.gids[k] = {g[2 * k], g[2 * k + 1]};
     s.pairs.kind = r.read_int32("pairs/kind");
+    s.pairs.kind_names = r.has_attribute("kind_names", "/pairs") ? split_names(r.attribute_string("kind_names", "/pairs"))
+                                                                  : std::vector<std::string>{"contact", "repulsion", "attraction"};
     s.pairs.force = to_vec3(r.read_double("pairs/force"));
     s.pairs.normal_force = r.read_double("pairs/normal_force");
     s.pairs.separation = to_vec3(r.read_double("pairs/separation"));
@@ -282,6 +312,7 @@ SnapshotFile take_rows(const SnapshotFile& in, const std::vector<std::size_t>& r
   SnapshotFile out;
   out.frame = in.frame;
   out.has_pairs = in.has_pairs;
+  out.pairs.kind_names = in.pairs.kind_names;
   std::unordered_map<GlobalId, bool> kept;
   for (std::size_t row : rows) {
     out.gid.push_back(in.gid[row]);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "jamflow/pairs/kinds.hpp"
+
 namespace jamflow::pairs {
 
 double InteractionModel::lubrication_range(double ai, double aj) const {
@@ -16,7 +18,8 @@ double InteractionModel::attraction_range(double ai, double aj) const {
 
 double InteractionModel::pair_range(double ai, double aj) const {
   double r = lubrication_range(ai, aj);
-  if (has_attraction()) r = std::max(r, attraction_range(ai, aj));
+  for (const auto& k : forces)
+    if (k->present(*this)) r = std::max(r, k->range(*this, ai, aj));
   return r;
 }
 

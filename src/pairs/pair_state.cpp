@@ -1,5 +1,7 @@
 #include "jamflow/pairs/pair_state.hpp"
 
+#include "jamflow/pairs/kinds.hpp"
+
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -65,8 +67,6 @@ std::vector<PairState> evaluate_pairs(const LeesEdwards& le, const ParticleStore
     p.contact = p.h <= 0.0;
     p.lubricated = m.lubrication != interactions::LubricationModel::none && !p.contact &&
                    p.dist < m.lubrication_range(ai, aj);
-    p.conservative = (m.repulsion && p.dist < m.lubrication_range(ai, aj)) ||
-                     (m.has_attraction() && p.dist < m.attraction_range(ai, aj));
     if (p.lubricated || p.contact) {
       if (!in_matrix[k])
         throw std::logic_error("pairs: pair (" + std::to_string(s.gid[p.i]) + "," + std::to_string(s.gid[p.j]) +
@@ -106,17 +106,21 @@ AffinePair unit_affine(const PairState& p) {
   return {LeesEdwards::affine_relative_velocity(p.r, 1.0), LeesEdwards::affine_angular_velocity(1.0)};
 }
 
+const std::vector<double>& ForceTerms::of(std::string_view name) const { return forces.at(index_of(names, name)); }
+
 ForceTerms evaluate_forces(const ParticleStore& s, const std::vector<PairState>& pairs, const ContactBook& contacts,
                            const InteractionModel& m) {
   const std::size_t n6 = 6 * s.n_owned;
   ForceTerms f;
   f.flow.assign(n6, 0.0);
-  f.contact.assign(n6, 0.0);
-  f.repulsion.assign(n6, 0.0);
-  if (m.has_attraction()) f.attraction.assign(n6, 0.0);
+  f.names = contribution_names(m);
+  f.forces.resize(f.names.size());
+  f.stress.resize(f.names.size());
+  const std::vector<std::size_t> contribution = contribution_of_kinds(m);
+  for (std::size_t k = 0; k < m.forces.size(); ++k)
+    if (m.forces[k]->present(m)) f.forces[contribution[k]].assign(n6, 0.0);
   const SymTensor e = unit_strain_rate();
   for (const PairState& p : pairs) {
-    const double ai = s.radius[p.i], aj = s.radius[p.j];
     if (p.lubricated) add_pair(f.flow, p, s.n_owned, interactions::flow_driven(p.coef, p.n, e, m.lubrication));
     if (p.contact) {
       // The dashpot resists the FULL relative motion; its affine part is a rate-1 force
@@ -125,21 +129,15 @@ ForceTerms evaluate_forces(const ParticleStore& s, const std::vector<PairState>&
       const AffinePair aff = unit_affine(p);
       add_pair(f.flow, p, s.n_owned,
                interactions::resistive_forces(p.blocks(p.owned_rows(s.n_owned)), Vec3{}, aff.omega, aff.du, aff.omega));
-      const interactions::ContactHistory* h = contacts.find({s.gid[p.i], s.gid[p.j]});
-      if (!h) throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
-                                     std::to_string(s.gid[p.j]) + ")");
-      add_pair(f.contact, p, s.n_owned, interactions::spring_forces(ai, aj, p.h, p.n, *h, m.contact));
-    }
-    if (!p.conservative) continue;
-    if (m.repulsion && p.dist < m.lubrication_range(ai, aj)) {
-      const Vec3 fi = interactions::repulsion_force_on_i(ai, aj, p.gap, m.debye_length, p.n);
-      add_pair(f.repulsion, p, s.n_owned, {fi, Vec3{}, -fi, Vec3{}});
-    }
-    if (m.has_attraction()) {
-      const Vec3 fi = interactions::attraction_force_on_i(ai, aj, p.gap, m.attraction, p.n);
-      add_pair(f.attraction, p, s.n_owned, {fi, Vec3{}, -fi, Vec3{}});
     }
   }
+  // The rate-independent kinds: forces on owned particles, stresslets of the pairs counted here.
+  visit_pair_forces(s, pairs, contacts, m,
+                    [&](std::size_t k, const PairState& p, const interactions::PairForceTorque& force) {
+                      const std::size_t c = contribution[k];
+                      add_pair(f.forces[c], p, s.n_owned, force);
+                      if (p.counted_here(s.n_owned)) f.stress[c] += m.forces[k]->stresslet(p, force);
+                    });
   return f;
 }
 

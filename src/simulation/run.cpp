@@ -16,6 +16,7 @@
 #include "jamflow/input_error.hpp"
 #include "jamflow/io/atomic_file.hpp"
 #include "jamflow/io/snapshot.hpp"
+#include "jamflow/pairs/kinds.hpp"
 #include "jamflow/particles/initial_configuration.hpp"
 #include "jamflow/particles/lfdem_format.hpp"
 #include "jamflow/simulation/checkpoint.hpp"
@@ -76,6 +77,7 @@ class Run {
         model_(pairs::InteractionModel::from_scene(scene_)) {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
+    model_.forces.insert(model_.forces.end(), opt_.extra_forces.begin(), opt_.extra_forces.end());
     drive_.control = scene_.shear.control == config::ShearControl::stress ? Control::stress : Control::rate;
     drive_.target = drive_.control == Control::stress ? *scene_.shear.stress : *scene_.shear.rate;
   }
@@ -213,7 +215,7 @@ int Run::start_fresh() {
   clocks_.next_output = scene_.output.data_interval;
   clocks_.next_snapshot = scene_.output.snapshot_interval > 0 ? 0.0 : -1.0;
   clocks_.next_checkpoint = scene_.output.checkpoint_interval > 0 ? scene_.output.checkpoint_interval : -1.0;
-  table_.emplace(paths_.rheology(), rheology_header());
+  table_.emplace(paths_.rheology(), rheology_header(pairs::contribution_names(model_)));
   last_checkpoint_wall_ = elapsed();
   write_row();  // the configuration at strain 0
   if (clocks_.next_snapshot == 0.0) snapshot();
@@ -249,7 +251,8 @@ int Run::start_from_checkpoint() {
 }
 
 void Run::resume_rheology(double strain_reached) {
-  table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(), strain_reached + 1e-12));
+  table_.emplace(io::AtomicCsvTable::resume(paths_.rheology(), rheology_header(pairs::contribution_names(model_)),
+                                            strain_reached + 1e-12));
   rows_ = rheology_rows(*table_);
 }
 
@@ -266,10 +269,7 @@ void Run::write_row() {
   r.stress = total.xy;
   auto eta = [&](double sxy) { return m.rate != 0.0 ? sxy / m.rate : std::nan(""); };
   r.eta_r = eta(total.xy);
-  r.eta_hydrodynamic = eta(b.hydrodynamic.xy);
-  r.eta_contact = eta(b.contact.xy);
-  r.eta_repulsion = eta(b.repulsion.xy);
-  r.eta_attraction = eta(b.attraction.xy);
+  for (const SymTensor& part : b.parts) r.eta_parts.push_back(eta(part.xy));
   r.N1 = total.xx - total.yy;  // docs/conventions.md: N1 = s_xx - s_yy, N2 = s_yy - s_zz
   r.N2 = total.yy - total.zz;
   r.pressure = -total.trace() / 3.0;
@@ -311,23 +311,13 @@ void Run::snapshot() {
   const auto ps = pairs::evaluate_pairs(state_.le, s, domain_->pairs(),
                                         pairs::matrix_pairs(state_.le, s, domain_->pairs(), model_, domain_->list().skin()),
                                         model_);
-  for (const auto& p : ps) {
-    if (!p.counted_here(s.n_owned)) continue;  // each pair once, on one rank
-    const double ai = s.radius[p.i], aj = s.radius[p.j];
-    if (p.contact) {
-      const auto* h = state_.contacts.find({s.gid[p.i], s.gid[p.j]});
-      const auto f = interactions::spring_forces(ai, aj, p.h, p.n, *h, model_.contact);
-      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::contact, f.fi, -dot(f.fi, p.n), p.r);
-    }
-    if (model_.repulsion && p.dist < model_.lubrication_range(ai, aj)) {
-      const Vec3 f = interactions::repulsion_force_on_i(ai, aj, p.gap, model_.debye_length, p.n);
-      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::repulsion, f, norm(f), p.r);
-    }
-    if (model_.has_attraction() && p.dist < model_.attraction_range(ai, aj)) {
-      const Vec3 f = interactions::attraction_force_on_i(ai, aj, p.gap, model_.attraction, p.n);
-      pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::attraction, f, norm(f), p.r);
-    }
-  }
+  for (const auto& k : model_.forces) pairs.kind_names.push_back(k->name());
+  pairs::visit_pair_forces(s, ps, state_.contacts, model_,
+                           [&](std::size_t k, const pairs::PairState& p, const interactions::PairForceTorque& f) {
+                             if (!p.counted_here(s.n_owned)) return;  // each pair once, on one rank
+                             pairs.push_back(s.gid[p.i], s.gid[p.j], static_cast<std::int32_t>(k), f.fi,
+                                             model_.forces[k]->normal_force(p, f), p.r);
+                           });
   if (root()) io::ensure_directory(paths_.dir + "/snapshots");
   MPI_Barrier(comm_);
   io::SnapshotData data;
@@ -564,10 +554,9 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["N1"] = estimate_json(ss.N1);
   j["N2"] = estimate_json(ss.N2);
   j["pressure"] = estimate_json(ss.pressure);
-  j["eta_contributions"] = {{"hydrodynamic", estimate_json(ss.eta_hydrodynamic)},
-                            {"contact", estimate_json(ss.eta_contact)},
-                            {"repulsion", estimate_json(ss.eta_repulsion)},
-                            {"attraction", estimate_json(ss.eta_attraction)}};
+  const std::vector<std::string> parts = pairs::contribution_names(model_);
+  for (std::size_t c = 0; c < parts.size(); ++c)
+    j["eta_contributions"][parts[c]] = estimate_json(c < ss.eta_parts.size() ? ss.eta_parts[c] : Estimate{});
   j["frictional_fraction"] = estimate_json(ss.frictional_fraction);
   j["contacts_per_particle"] = estimate_json(ss.contacts_per_particle);
   j["max_overlap"] = estimate_json(ss.max_overlap);

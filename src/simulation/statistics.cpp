@@ -10,29 +10,57 @@
 
 namespace jamflow::simulation {
 
-std::vector<std::string> rheology_header() {
-  return {"strain", "time", "rate", "stress", "eta_r", "eta_hydrodynamic", "eta_contact", "eta_repulsion",
-          "eta_attraction", "N1", "N2", "pressure", "contacts_per_particle", "frictional_fraction", "min_gap",
-          "max_overlap", "dt", "cg_iterations", "kn"};
+namespace {
+// The columns before and after the contributions' eta_<name>.
+const std::vector<std::string> kLeading = {"strain", "time", "rate", "stress", "eta_r"};
+const std::vector<std::string> kTrailing = {"N1", "N2", "pressure", "contacts_per_particle", "frictional_fraction",
+                                            "min_gap", "max_overlap", "dt", "cg_iterations", "kn"};
+}  // namespace
+
+std::vector<std::string> rheology_header(const std::vector<std::string>& contributions) {
+  std::vector<std::string> h = kLeading;
+  for (const auto& c : contributions) h.push_back("eta_" + c);
+  h.insert(h.end(), kTrailing.begin(), kTrailing.end());
+  return h;
+}
+
+std::vector<std::string> contributions_of_header(const std::vector<std::string>& header) {
+  const std::size_t fixed = kLeading.size() + kTrailing.size();
+  if (header.size() < fixed) throw std::invalid_argument("not a rheology header: too few columns");
+  std::vector<std::string> names;
+  for (std::size_t k = kLeading.size(); k < header.size() - kTrailing.size(); ++k) {
+    if (header[k].rfind("eta_", 0) != 0) throw std::invalid_argument("not a rheology header: column '" + header[k] + "'");
+    names.push_back(header[k].substr(4));
+  }
+  if (rheology_header(names) != header) throw std::invalid_argument("not a rheology header");
+  return names;
 }
 
 std::vector<double> to_values(const RheologyRow& r) {
-  return {r.strain, r.time, r.rate, r.stress, r.eta_r, r.eta_hydrodynamic, r.eta_contact, r.eta_repulsion,
-          r.eta_attraction, r.N1, r.N2, r.pressure, r.contacts_per_particle, r.frictional_fraction, r.min_gap,
-          r.max_overlap, r.dt, r.cg_iterations, r.kn};
+  std::vector<double> v = {r.strain, r.time, r.rate, r.stress, r.eta_r};
+  v.insert(v.end(), r.eta_parts.begin(), r.eta_parts.end());
+  for (double x : {r.N1, r.N2, r.pressure, r.contacts_per_particle, r.frictional_fraction, r.min_gap, r.max_overlap,
+                   r.dt, r.cg_iterations, r.kn})
+    v.push_back(x);
+  return v;
 }
 
-RheologyRow from_values(const std::vector<double>& v) {
-  if (v.size() != rheology_header().size()) throw std::runtime_error("rheology row: wrong number of columns");
+RheologyRow from_values(const std::vector<double>& v, std::size_t n_parts) {
+  if (v.size() != kLeading.size() + n_parts + kTrailing.size())
+    throw std::invalid_argument("rheology row: wrong number of columns");
   RheologyRow r;
-  double* f[] = {&r.strain, &r.time, &r.rate, &r.stress, &r.eta_r, &r.eta_hydrodynamic, &r.eta_contact,
-                 &r.eta_repulsion, &r.eta_attraction, &r.N1, &r.N2, &r.pressure, &r.contacts_per_particle,
-                 &r.frictional_fraction, &r.min_gap, &r.max_overlap, &r.dt, &r.cg_iterations, &r.kn};
-  for (std::size_t k = 0; k < v.size(); ++k) *f[k] = v[k];
+  double* lead[] = {&r.strain, &r.time, &r.rate, &r.stress, &r.eta_r};
+  double* trail[] = {&r.N1, &r.N2, &r.pressure, &r.contacts_per_particle, &r.frictional_fraction,
+                     &r.min_gap, &r.max_overlap, &r.dt, &r.cg_iterations, &r.kn};
+  std::size_t k = 0;
+  for (double* f : lead) *f = v[k++];
+  r.eta_parts.assign(v.begin() + static_cast<std::ptrdiff_t>(k), v.begin() + static_cast<std::ptrdiff_t>(k + n_parts));
+  k += n_parts;
+  for (double* f : trail) *f = v[k++];
   return r;
 }
 
-RheologyRow from_cells(const std::vector<std::string>& cells) {
+RheologyRow from_cells(const std::vector<std::string>& cells, std::size_t n_parts) {
   std::vector<double> v;
   for (const auto& c : cells) {
     char* end = nullptr;
@@ -40,14 +68,20 @@ RheologyRow from_cells(const std::vector<std::string>& cells) {
     // strtod, not stod: a damaged cell is one clear message, not std::stod's bare "stod".
     if (c.empty() || end != c.c_str() + c.size()) throw std::invalid_argument("'" + c + "' is not a number");
   }
-  return from_values(v);
+  return from_values(v, n_parts);
 }
 
 std::vector<RheologyRow> rheology_rows(const io::AtomicCsvTable& table) {
   std::vector<RheologyRow> rows;
+  std::size_t n_parts = 0;
+  try {
+    n_parts = contributions_of_header(table.header()).size();
+  } catch (const std::invalid_argument& e) {
+    throw InputError("table '" + table.path() + "': " + e.what());
+  }
   for (std::size_t k = 0; k < table.n_rows(); ++k) {
     try {
-      rows.push_back(from_cells(table.row(k)));
+      rows.push_back(from_cells(table.row(k), n_parts));
     } catch (const std::invalid_argument& e) {
       throw InputError("table '" + table.path() + "': row " + std::to_string(k + 1) + ": " + e.what());
     }
@@ -84,7 +118,9 @@ SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient,
   ss.blocks = nb;
   ss.strain_from = rows[first - 1].strain;
   ss.strain_to = s1;
-  std::vector<double> rate, eta, n1, n2, p, eh, ec, er, ea, z, f, ov;
+  const std::size_t n_parts = rows.front().eta_parts.size();
+  std::vector<double> rate, eta, n1, n2, p, z, f, ov;
+  std::vector<std::vector<double>> parts(n_parts);
   for (int b = 0; b < nb; ++b) {
     const std::size_t lo = first + n * b / nb, hi = first + n * (b + 1) / nb;  // rows [lo, hi)
     const double d_strain = rows[hi - 1].strain - rows[lo - 1].strain;
@@ -98,10 +134,8 @@ SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient,
     rate.push_back(r);
     const double sigma = mean_of([](const RheologyRow& q) { return q.stress; });
     eta.push_back(sigma / r);
-    eh.push_back(mean_of([](const RheologyRow& q) { return q.eta_hydrodynamic * q.rate; }) / r);
-    ec.push_back(mean_of([](const RheologyRow& q) { return q.eta_contact * q.rate; }) / r);
-    er.push_back(mean_of([](const RheologyRow& q) { return q.eta_repulsion * q.rate; }) / r);
-    ea.push_back(mean_of([](const RheologyRow& q) { return q.eta_attraction * q.rate; }) / r);
+    for (std::size_t c = 0; c < n_parts; ++c)
+      parts[c].push_back(mean_of([c](const RheologyRow& q) { return q.eta_parts.at(c) * q.rate; }) / r);
     n1.push_back(mean_of([](const RheologyRow& q) { return q.N1; }));
     n2.push_back(mean_of([](const RheologyRow& q) { return q.N2; }));
     p.push_back(mean_of([](const RheologyRow& q) { return q.pressure; }));
@@ -114,10 +148,7 @@ SteadyState steady_state(const std::vector<RheologyRow>& rows, double transient,
   ss.N1 = mean_and_error(n1);
   ss.N2 = mean_and_error(n2);
   ss.pressure = mean_and_error(p);
-  ss.eta_hydrodynamic = mean_and_error(eh);
-  ss.eta_contact = mean_and_error(ec);
-  ss.eta_repulsion = mean_and_error(er);
-  ss.eta_attraction = mean_and_error(ea);
+  for (const auto& x : parts) ss.eta_parts.push_back(mean_and_error(x));
   ss.contacts_per_particle = mean_and_error(z);
   ss.frictional_fraction = mean_and_error(f);
   ss.max_overlap = mean_and_error(ov);

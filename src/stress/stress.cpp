@@ -1,6 +1,7 @@
 #include "jamflow/stress/stress.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace jamflow::stress {
 
@@ -45,43 +46,6 @@ SymTensor strain_stress(const ParticleStore& s, const std::vector<pairs::PairSta
   return acc;
 }
 
-SymTensor spring_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
-                        const pairs::ContactBook& contacts, const pairs::InteractionModel& m) {
-  SymTensor acc;
-  for (const auto& p : ps) {
-    if (!p.contact || !p.counted_here(s.n_owned)) continue;
-    const auto* h = contacts.find({s.gid[p.i], s.gid[p.j]});
-    const auto f = interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
-    acc += interactions::pair_force_stress(p.r, f.fi);
-  }
-  return acc;
-}
-
-SymTensor repulsion_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
-                           const pairs::InteractionModel& m) {
-  SymTensor acc;
-  if (!m.repulsion) return acc;
-  for (const auto& p : ps) {
-    if (!p.counted_here(s.n_owned)) continue;
-    if (!(p.conservative && p.dist < m.lubrication_range(s.radius[p.i], s.radius[p.j]))) continue;
-    const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
-    acc += interactions::pair_force_stress(p.r, fi);
-  }
-  return acc;
-}
-
-SymTensor attraction_stress(const ParticleStore& s, const std::vector<pairs::PairState>& ps,
-                            const pairs::InteractionModel& m) {
-  SymTensor acc;
-  if (!m.has_attraction()) return acc;
-  for (const auto& p : ps) {
-    if (!p.conservative || !p.counted_here(s.n_owned)) continue;
-    const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
-    acc += interactions::pair_force_stress(p.r, fi);
-  }
-  return acc;
-}
-
 SymTensor solvent_stress_times_volume(double volume) {
   // 2 eta0 E with eta0 = 1/(6 pi) in internal units (resistances per 6 pi eta0).
   return (2.0 * volume / (6.0 * M_PI)) * pairs::unit_strain_rate();
@@ -101,6 +65,18 @@ std::vector<SymTensor> finish(MPI_Comm comm, const std::vector<SymTensor>& local
     res[k] *= scale;
   }
   return res;
+}
+
+SymTensor StressBreakdown::total() const {
+  SymTensor t;
+  for (const auto& part : parts) t += part;
+  return t;
+}
+
+const SymTensor& StressBreakdown::at(std::string_view name) const {
+  for (std::size_t c = 0; c < names.size(); ++c)
+    if (names[c] == name) return parts.at(c);
+  throw std::out_of_range("stress breakdown: no part named '" + std::string(name) + "'");
 }
 
 SymTensor finish(MPI_Comm comm, const SymTensor& local, double volume) {

@@ -311,11 +311,12 @@ TEST(FuzzReaders, RunSummaries) {
 TEST(FuzzReaders, RheologyTablesOfARestart) {
   // rheology.csv as `jamflow run --restart` continues it (AtomicCsvTable::resume, then the
   // rows as numbers). The reader takes a path: each input goes through one temporary file.
-  std::string seed = simulation::rheology_header()[0];
-  for (std::size_t k = 1; k < simulation::rheology_header().size(); ++k) seed += "," + simulation::rheology_header()[k];
+  const auto header = simulation::rheology_header({"hydrodynamic", "contact", "repulsion", "attraction"});
+  std::string seed = header[0];
+  for (std::size_t k = 1; k < header.size(); ++k) seed += "," + header[k];
   seed += "\n";
   for (int row = 0; row < 4; ++row) {
-    std::vector<double> v(simulation::rheology_header().size(), 0.0);
+    std::vector<double> v(header.size(), 0.0);
     for (std::size_t k = 0; k < v.size(); ++k) v[k] = 0.005 * row + 0.37 * static_cast<double>(k) + 1e-3;
     std::string line;
     for (double x : v) line += (line.empty() ? "" : ",") + io::format_double_exact(x);
@@ -325,7 +326,7 @@ TEST(FuzzReaders, RheologyTablesOfARestart) {
   const int count = 2000;
   const Tally t = fuzz("rheology", {seed}, count, 24, [&](const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;
-    const auto table = io::AtomicCsvTable::resume(path, simulation::rheology_header(), 0.01 + 1e-12);
+    const auto table = io::AtomicCsvTable::resume(path, header, 0.01 + 1e-12);
     simulation::rheology_rows(table);
   });
   std::remove(path.c_str());

@@ -93,10 +93,11 @@ ParticleStore owned_particles(int rank, int size) {
 /// Pair k lives on rank (k * 7) % p, so pairs are shuffled across ranks.
 PairRecords owned_pairs(int rank, int size) {
   PairRecords q;
+  q.kind_names = {"contact", "repulsion", "attraction"};
   for (GlobalId k = 0; k < kM; ++k) {
     if ((k * 7) % size != rank) continue;
     auto g = pair_gids(k);
-    q.push_back(g[0], g[1], static_cast<PairKind>(pair_kind(k)), pair_force(k),
+    q.push_back(g[0], g[1], pair_kind(k), pair_force(k),
                 pair_normal_force(k), pair_separation(k));
   }
   return q;
@@ -150,6 +151,7 @@ void expect_known_snapshot(const SnapshotFile& s, bool with_pairs) {
   EXPECT_EQ(s.has_pairs, with_pairs);
   if (!with_pairs) return;
   ASSERT_EQ(s.pairs.size(), static_cast<std::size_t>(kM));
+  EXPECT_EQ(s.pairs.kind_names, (std::vector<std::string>{"contact", "repulsion", "attraction"}));
   std::vector<bool> seen(kM, false);
   for (std::size_t i = 0; i < s.pairs.size(); ++i) {
     // Identify pair k from its gids (the row order depends on the writer's rank count).
@@ -281,7 +283,7 @@ TEST(Snapshot, InvalidInputThrowsEverywhereAndLeavesNoFile) {
   const std::string path = dir.file("bad.h5");
   const ParticleStore store = owned_particles(world_rank(), world_size());
   PairRecords pairs;
-  if (world_rank() == world_size() - 1) pairs.push_back(5, 2, PairKind::contact, {}, 0.0, {});
+  if (world_rank() == world_size() - 1) pairs.push_back(5, 2, 0, {}, 0.0, {});
   SnapshotData data;
   data.particles = ParticleView::owned(store);
   data.pairs = &pairs;

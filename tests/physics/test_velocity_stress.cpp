@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "jamflow/pairs/kinds.hpp"
 #include "physics_support.hpp"
 
 namespace jamflow::physics_test {
@@ -148,7 +149,7 @@ TEST_P(VelocityAndStress, AgreeWithSerialDenseSolve) {
   sys.contacts = make_contacts(config, ref_pairs, model);
   const auto forces = pairs::evaluate_forces(sys.store, sys.pairs, sys.contacts, model);
   std::vector<double> rhs(6 * sys.store.n_owned);
-  for (std::size_t k = 0; k < rhs.size(); ++k) rhs[k] = forces.flow[k] + forces.contact[k] + forces.repulsion[k];
+  for (std::size_t k = 0; k < rhs.size(); ++k) rhs[k] = forces.flow[k] + forces.of("contact")[k] + forces.of("repulsion")[k];
 
   hydro::ResistanceSystem R(MPI_COMM_WORLD);
   sys.assemble(R);
@@ -167,8 +168,8 @@ TEST_P(VelocityAndStress, AgreeWithSerialDenseSolve) {
   const auto vs = stress::velocity_stress(sys.store, sys.pairs, u, w, 1.0, model);
   const auto sums = stress::finish(MPI_COMM_WORLD,
                                    {vs.lubrication, vs.dashpot, stress::strain_stress(sys.store, sys.pairs, model),
-                                    stress::spring_stress(sys.store, sys.pairs, sys.contacts, model),
-                                    stress::repulsion_stress(sys.store, sys.pairs, model)},
+                                    forces.stress[pairs::index_of(forces.names, "contact")],
+                                    forces.stress[pairs::index_of(forces.names, "repulsion")]},
                                    config.box.volume());
 
   const auto rhs_by_gid = gather_by_gid(sys.store, rhs, 6, config.size());

@@ -17,3 +17,5 @@ jamflow_add_gtest(NAME test_flow_state_statistics SOURCES test_flow_state_statis
 jamflow_add_gtest(NAME test_solver_overlap SOURCES test_solver_overlap.cpp LIBS jamflow::simulation RANKS 1 2)
 jamflow_add_gtest(NAME test_step_control SOURCES test_step_control.cpp LIBS jamflow::simulation)
 jamflow_add_gtest(NAME test_checkpoint_input SOURCES test_checkpoint_input.cpp LIBS jamflow::simulation)
+# A test-only force kind registered through RunOptions (docs/interactions.md, "Adding an interaction").
+jamflow_add_gtest(NAME test_registered_kind SOURCES test_registered_kind.cpp LIBS jamflow::simulation RANKS 1 2)

@@ -210,6 +210,7 @@ TEST(Statistics, BlockAveragesAndErrorsMatchAHandComputation) {
   const double rates[] = {1.0, 2.0, 1.0, 2.0};  // one rate per block after the transient
   RheologyRow r;
   r.stress = 4.0;
+  r.eta_parts.assign(4, 0.0);  // hydrodynamic, contact, repulsion, attraction
   rows.push_back(r);  // strain 0
   // transient: 2 rows up to strain 0.2 (transient 1/3 of 0.6)
   for (int k = 1; k <= 2; ++k) {
@@ -224,7 +225,7 @@ TEST(Statistics, BlockAveragesAndErrorsMatchAHandComputation) {
     r.time += 0.1 / rates[b];
     r.rate = rates[b];
     r.N2 = -1.0 - b;
-    r.eta_contact = 3.0 / rates[b];  // contact stress 3 in this block
+    r.eta_parts[1] = 3.0 / rates[b];  // contact stress 3 in this block
     rows.push_back(r);
   }
   SteadyState s = steady_state(rows, 1.0 / 3.0, 4);
@@ -238,7 +239,9 @@ TEST(Statistics, BlockAveragesAndErrorsMatchAHandComputation) {
   EXPECT_NEAR(s.N2.mean, -2.5, 1e-12);
   EXPECT_NEAR(s.N2.stderr, 1.0, 1e-12);
   // contact stress 3 per block, rate 4/3: eta_contact = 9/4.
-  EXPECT_NEAR(s.eta_contact.mean, 9.0 / 4.0, 1e-12);
+  ASSERT_EQ(s.eta_parts.size(), 4u);
+  EXPECT_NEAR(s.eta_parts[1].mean, 9.0 / 4.0, 1e-12);
+  EXPECT_NEAR(s.eta_parts[0].mean, 0.0, 1e-12);
 }
 
 namespace {

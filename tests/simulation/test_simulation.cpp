@@ -46,13 +46,20 @@ std::vector<simulation::RheologyRow> read_rows(const std::string& dir) {
   std::ifstream f(dir + "/rheology.csv");
   std::string line;
   std::getline(f, line);  // header
+  std::vector<std::string> header;
+  {
+    std::stringstream hs(line);
+    std::string c;
+    while (std::getline(hs, c, ',')) header.push_back(c);
+  }
+  const std::size_t n_parts = simulation::contributions_of_header(header).size();
   std::vector<simulation::RheologyRow> rows;
   while (std::getline(f, line)) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
     std::string c;
     while (std::getline(ss, c, ',')) cells.push_back(c);
-    rows.push_back(simulation::from_cells(cells));
+    rows.push_back(simulation::from_cells(cells, n_parts));
   }
   return rows;
 }
@@ -108,8 +115,10 @@ TEST(LfdemReference, StressControlledRunMatchesPublishedValues) {
   // N2 = s_zz - s_yy with z the gradient are our s_xx - s_yy and s_yy - s_zz.
   EXPECT_LT(rel(r0.rate, 1.08058), 1e-3) << r0.rate;
   EXPECT_LT(rel(r0.eta_r, 4.62714), 1e-3) << r0.eta_r;
-  EXPECT_LT(rel(r0.eta_hydrodynamic, 4.62741), 1e-3) << r0.eta_hydrodynamic;
-  EXPECT_LT(rel(r0.eta_repulsion, -0.000481679 + 0.00021242), 1e-2) << r0.eta_repulsion;
+  // Contributions in the order of pairs::contribution_names: hydrodynamic, contact, repulsion, attraction.
+  ASSERT_EQ(r0.eta_parts.size(), 4u);
+  EXPECT_LT(rel(r0.eta_parts[0], 4.62741), 1e-3) << r0.eta_parts[0];
+  EXPECT_LT(rel(r0.eta_parts[2], -0.000481679 + 0.00021242), 1e-2) << r0.eta_parts[2];
   EXPECT_LT(rel(r0.N1 / r0.rate, -0.102812), 1e-3) << r0.N1 / r0.rate;
   EXPECT_LT(rel(r0.N2 / r0.rate, -0.0637103), 1e-3) << r0.N2 / r0.rate;
   EXPECT_LT(rel(r0.pressure, 0.136904), 1e-3) << r0.pressure;

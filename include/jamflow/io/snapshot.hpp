@@ -38,25 +38,25 @@ struct ParticleView {
   static ParticleView owned(const ParticleStore& store);
 };
 
-/// Kind of a pair record in /pairs/kind.
-enum class PairKind : std::int32_t { contact = 0, repulsion = 1, attraction = 2 };
-
 /// Pair records of one rank (each pair on exactly one rank). Convention: gids[k][0] <
 /// gids[k][1]; force[k] acts on particle gids[k][0]; separation[k] is the minimum-image
 /// vector from particle gids[k][0] to particle gids[k][1] (so x0 + separation is the
 /// image of particle 1 next to particle 0, also across the Lees-Edwards boundary).
 struct PairRecords {
+  /// Name of each kind value (the force kinds of the run, pairs/kinds.hpp; attribute
+  /// /pairs kind_names, comma-separated). Empty: kinds are not checked against names.
+  std::vector<std::string> kind_names;
   std::vector<std::array<GlobalId, 2>> gids;
-  std::vector<std::int32_t> kind;  ///< PairKind values
+  std::vector<std::int32_t> kind;  ///< index into kind_names
   std::vector<Vec3> force;
   std::vector<double> normal_force;  ///< magnitude of the normal part of force
   std::vector<Vec3> separation;
 
   std::size_t size() const { return gids.size(); }
-  void push_back(GlobalId lower, GlobalId upper, PairKind k, const Vec3& f, double fn,
+  void push_back(GlobalId lower, GlobalId upper, std::int32_t k, const Vec3& f, double fn,
                  const Vec3& r) {
     gids.push_back({lower, upper});
-    kind.push_back(static_cast<std::int32_t>(k));
+    kind.push_back(k);
     force.push_back(f);
     normal_force.push_back(fn);
     separation.push_back(r);

@@ -3,12 +3,21 @@
 // (docs/conventions.md). Built once from the scene; only the contact stiffness changes
 // during a run (stiffness control). What a scene lacks is switched off here, and the
 // pair loop skips it entirely (no attraction kernel at F_A = 0).
+#include <memory>
+#include <vector>
+
 #include "jamflow/config/scene.hpp"
 #include "jamflow/interactions/conservative.hpp"
 #include "jamflow/interactions/contact.hpp"
 #include "jamflow/interactions/lubrication.hpp"
 
 namespace jamflow::pairs {
+
+class ForceKind;  // pairs/kinds.hpp
+/// The registry of rate-independent force kinds (pairs/kinds.hpp), in output order.
+using ForceKinds = std::vector<std::shared_ptr<const ForceKind>>;
+/// Contact springs, repulsion, attraction: snapshot kinds 0, 1, 2 (docs/output-formats.md).
+ForceKinds standard_force_kinds();
 
 struct InteractionModel {
   interactions::LubricationModel lubrication = interactions::LubricationModel::tangential;
@@ -21,13 +30,16 @@ struct InteractionModel {
   bool repulsion = true;
   double debye_length = 0.02;
   interactions::AttractionParams attraction{};
+  /// The force kinds of the run (pairs/kinds.hpp); a test may append its own.
+  ForceKinds forces = standard_force_kinds();
 
   bool has_attraction() const { return attraction.contact_force > 0.0; }
   /// Centre distance below which lubrication (and repulsion) act: reduced gap < cut-off.
   double lubrication_range(double ai, double aj) const;
   /// Centre distance below which attraction acts.
   double attraction_range(double ai, double aj) const;
-  /// Interaction range of a pair: the largest range of the interactions present.
+  /// Interaction range of a pair: the largest range of the interactions present (lubrication
+  /// and every present force kind).
   double pair_range(double ai, double aj) const;
   /// Set kn (and kt = kt_ratio kn).
   void set_normal_stiffness(double kn);

@@ -2,6 +2,8 @@
 // Per-pair state of one configuration: geometry through the sheared periodic images, which
 // interactions are active, and their resistance blocks. Evaluated once per velocity
 // evaluation and shared by the matrix assembly, the force right-hand sides and the stress.
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "jamflow/geometry/lees_edwards.hpp"
@@ -21,7 +23,6 @@ struct PairState {
   int y_image = 0;
   bool lubricated = false;     ///< 0 < h < lubrication cut-off
   bool contact = false;        ///< h <= 0: spring + dashpot
-  bool conservative = false;   ///< within the range of repulsion and/or attraction
   interactions::ResistanceCoefficients coef;  ///< scaled: lubrication or dashpot factors
   interactions::LubricationModel resistance_model = interactions::LubricationModel::none;
 
@@ -65,10 +66,16 @@ std::vector<char> matrix_pairs(const LeesEdwards& le, const ParticleStore& store
 /// Non-hydrodynamic and flow-driven force/torque densities on the owned particles, each
 /// 6 doubles (F, T) per owned particle. `flow` is per unit shear rate.
 struct ForceTerms {
-  std::vector<double> flow;        ///< R_FE:E (lubrication) and -R_dash U_inf (dashpots), rate 1
-  std::vector<double> contact;     ///< contact springs (normal + Coulomb tangential)
-  std::vector<double> repulsion;   ///< electrostatic repulsion
-  std::vector<double> attraction;  ///< van der Waals (empty when the scene has none)
+  std::vector<double> flow;  ///< R_FE:E (lubrication) and -R_dash U_inf (dashpots), rate 1
+  /// Contribution names (contribution_names(model)); the vectors below are indexed alike.
+  std::vector<std::string> names;
+  /// Rate-independent force densities of the force kinds of each contribution (pairs/kinds.hpp);
+  /// empty where no present kind has that name (always for the hydrodynamic one).
+  std::vector<std::vector<double>> forces;
+  /// This rank's sum of those kinds' stresslets over the pairs it counts (counted_here), F0 a.
+  std::vector<SymTensor> stress;
+  /// forces of contribution `name` (throws std::logic_error if there is none of that name).
+  const std::vector<double>& of(std::string_view name) const;
 };
 
 /// Unit-rate rate-of-strain tensor E_inf and vorticity for our axes (docs/conventions.md).

@@ -4,9 +4,12 @@
 // and files. Holds no physics of its own.
 #include <mpi.h>
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "jamflow/config/scene.hpp"
+#include "jamflow/pairs/interaction_model.hpp"
 
 namespace jamflow::simulation {
 
@@ -18,6 +21,9 @@ struct RunOptions {
   bool quiet = false;
   std::string version = "unknown";
   std::string petsc_prefix = "jamflow_";
+  /// Force kinds run after the scene's own (pairs/kinds.hpp): how a program or test adds an
+  /// interaction of its own without editing the engine (docs/interactions.md).
+  pairs::ForceKinds extra_forces;
 };
 
 /// Collective. Runs the scene into options.out_dir. Returns an ExitCode; diagnoses on

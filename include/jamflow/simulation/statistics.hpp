@@ -9,19 +9,26 @@
 
 namespace jamflow::simulation {
 
+/// One row of rheology.csv. The stress contributions are keyed by name
+/// (pairs::contribution_names: columns eta_<name> after eta_r, in that order).
 struct RheologyRow {
   double strain = 0, time = 0, rate = 0, stress = 0, eta_r = 0;
-  double eta_hydrodynamic = 0, eta_contact = 0, eta_repulsion = 0, eta_attraction = 0;
+  std::vector<double> eta_parts;  ///< viscosity of each contribution, in the names' order
   double N1 = 0, N2 = 0, pressure = 0;
   double contacts_per_particle = 0, frictional_fraction = 0, min_gap = 0, max_overlap = 0;
   double dt = 0, cg_iterations = 0, kn = 0;
 };
 
-std::vector<std::string> rheology_header();
+/// The columns for these contribution names.
+std::vector<std::string> rheology_header(const std::vector<std::string>& contributions);
+/// The contribution names of a rheology header (its eta_<name> columns after eta_r);
+/// throws std::invalid_argument if it is not one.
+std::vector<std::string> contributions_of_header(const std::vector<std::string>& header);
 std::vector<double> to_values(const RheologyRow& r);
-RheologyRow from_values(const std::vector<double>& v);
+/// `n_parts` contributions; throws std::invalid_argument for a wrong value count.
+RheologyRow from_values(const std::vector<double>& v, std::size_t n_parts);
 /// Throws std::invalid_argument naming a cell that is not a number (or a wrong cell count).
-RheologyRow from_cells(const std::vector<std::string>& cells);
+RheologyRow from_cells(const std::vector<std::string>& cells, std::size_t n_parts);
 /// Every row of a resumed rheology table (io::AtomicCsvTable::resume of rheology.csv) as
 /// numbers; throws jamflow::InputError naming the table's file and the row of a bad cell.
 std::vector<RheologyRow> rheology_rows(const io::AtomicCsvTable& table);
@@ -32,7 +39,7 @@ struct Estimate {
 
 struct SteadyState {
   Estimate rate, eta_r, N1, N2, pressure;
-  Estimate eta_hydrodynamic, eta_contact, eta_repulsion, eta_attraction;
+  std::vector<Estimate> eta_parts;  ///< per contribution, as RheologyRow::eta_parts
   Estimate contacts_per_particle, frictional_fraction, max_overlap;
   int rows_used = 0, blocks = 0;
   double strain_from = 0.0, strain_to = 0.0;

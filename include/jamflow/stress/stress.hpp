@@ -1,12 +1,14 @@
 #pragma once
 // Bulk stress as the Batchelor average of the particle stresslets (docs/method.md section 8):
 //   sigma = 2 eta0 E_inf + (1/V) sum_i S_i,
-// with S_i from lubrication (G:U, H:Omega and M:E terms), contacts (springs and
-// dashpots, r x F split a_i/a_s : a_j/a_s), repulsion and attraction (r x F split 1/2 : 1/2).
+// with S_i from lubrication (G:U, H:Omega and M:E terms), the contact dashpots (r x F) and
+// the force kinds of pairs/kinds.hpp (their stresslets, summed by the pair loop).
 // Every function here returns this rank's partial sum over its OWNED particles in
 // F0 a (not divided by V, not reduced); `finish` reduces and converts to sigma0 units.
 #include <mpi.h>
 
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "jamflow/pairs/pair_state.hpp"
@@ -28,14 +30,8 @@ VelocityStress velocity_stress(const ParticleStore& store, const std::vector<pai
 /// Lubrication "M:E" stresslets at unit rate.
 SymTensor strain_stress(const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
                         const pairs::InteractionModel& model);
-/// Contact springs r x F.
-SymTensor spring_stress(const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
-                        const pairs::ContactBook& contacts, const pairs::InteractionModel& model);
-/// Repulsion r x F and attraction r x F.
-SymTensor repulsion_stress(const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
-                           const pairs::InteractionModel& model);
-SymTensor attraction_stress(const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
-                            const pairs::InteractionModel& model);
+// The r x F stresslets of the rate-independent force kinds (springs, repulsion, attraction, ...)
+// are summed by the generic pair loop with their forces: pairs::ForceTerms::stress.
 /// Solvent 2 eta0 E_inf at unit rate, times the volume (so that it adds to the sums above
 /// on ONE rank before `finish`): 2 E / (6 pi) * V in internal units. Rank 0 adds it.
 SymTensor solvent_stress_times_volume(double volume);
@@ -45,13 +41,18 @@ SymTensor finish(MPI_Comm comm, const SymTensor& local_sum, double volume);
 /// Several tensors in one reduction.
 std::vector<SymTensor> finish(MPI_Comm comm, const std::vector<SymTensor>& local_sums, double volume);
 
-/// Stress in sigma0 units, split by what produces it (the paper's Fig. 3 decomposition).
-/// hydrodynamic = solvent + M:E + G:U of the flow-driven velocities; contact = springs +
-/// dashpots + G:U of the spring-driven velocities; repulsion/attraction = their r x F +
-/// G:U of the velocities they drive.
+/// Stress in sigma0 units, split by what produces it (the paper's Fig. 3 decomposition), one
+/// part per contribution name (pairs::contribution_names: "hydrodynamic", "contact",
+/// "repulsion", "attraction" and any further force kind). hydrodynamic = solvent + M:E + G:U
+/// of the flow-driven velocities; a force kind's part = its stresslets + G:U of the
+/// velocities its forces drive; the dashpots' r x F (of every part's velocities) goes to
+/// "contact" (pairs::kDashpot).
 struct StressBreakdown {
-  SymTensor hydrodynamic, contact, repulsion, attraction;
-  SymTensor total() const { return hydrodynamic + contact + repulsion + attraction; }
+  std::vector<std::string> names;
+  std::vector<SymTensor> parts;
+  SymTensor total() const;
+  /// The part called `name`; throws std::out_of_range if there is none.
+  const SymTensor& at(std::string_view name) const;
 };
 
 }  // namespace jamflow::stress

@@ -1,0 +1,112 @@
+// The standard force kinds and the generic pair loop (pairs/kinds.hpp, docs/interactions.md).
+#include "jamflow/pairs/kinds.hpp"
+
+#include <stdexcept>
+
+namespace jamflow::pairs {
+
+double ForceKind::normal_force(const PairState&, const interactions::PairForceTorque& f) const { return norm(f.fi); }
+
+namespace {
+
+/// Contact springs, normal and Coulomb tangential (docs/method.md sections 3.2, 3.4), on
+/// touching pairs (h <= 0). Snapshot normal force: the compressive normal part, -F_i.n.
+class ContactSprings final : public ForceKind {
+ public:
+  std::string name() const override { return "contact"; }
+  double range(const InteractionModel&, double ai, double aj) const override { return ai + aj; }
+  bool acts(const PairState& p, double, double, const InteractionModel&) const override { return p.contact; }
+  interactions::PairForceTorque force(const PairState& p, const ParticleStore& s, const ContactBook& contacts,
+                                      const InteractionModel& m) const override {
+    const interactions::ContactHistory* h = contacts.find({s.gid[p.i], s.gid[p.j]});
+    if (!h) throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
+                                   std::to_string(s.gid[p.j]) + ")");
+    return interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
+  }
+  double normal_force(const PairState& p, const interactions::PairForceTorque& f) const override {
+    return -dot(f.fi, p.n);
+  }
+};
+
+/// Electrostatic repulsion (docs/method.md section 4.1) within the lubrication range.
+class Repulsion final : public ForceKind {
+ public:
+  std::string name() const override { return "repulsion"; }
+  bool present(const InteractionModel& m) const override { return m.repulsion; }
+  double range(const InteractionModel& m, double ai, double aj) const override { return m.lubrication_range(ai, aj); }
+  bool acts(const PairState& p, double ai, double aj, const InteractionModel& m) const override {
+    return p.dist < m.lubrication_range(ai, aj);
+  }
+  interactions::PairForceTorque force(const PairState& p, const ParticleStore& s, const ContactBook&,
+                                      const InteractionModel& m) const override {
+    const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
+    return {fi, Vec3{}, -fi, Vec3{}};
+  }
+};
+
+/// Van der Waals attraction (docs/interactions.md section 4): acts below the cut-off surface
+/// gap cutoff * abar_h, the kernel's own test (it is zero beyond).
+class Attraction final : public ForceKind {
+ public:
+  std::string name() const override { return "attraction"; }
+  bool present(const InteractionModel& m) const override { return m.has_attraction(); }
+  double range(const InteractionModel& m, double ai, double aj) const override { return m.attraction_range(ai, aj); }
+  bool acts(const PairState& p, double ai, double aj, const InteractionModel& m) const override {
+    return p.gap < m.attraction.cutoff * interactions::harmonic_mean_radius(ai, aj);
+  }
+  interactions::PairForceTorque force(const PairState& p, const ParticleStore& s, const ContactBook&,
+                                      const InteractionModel& m) const override {
+    const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
+    return {fi, Vec3{}, -fi, Vec3{}};
+  }
+};
+
+}  // namespace
+
+ForceKinds standard_force_kinds() {
+  return {std::make_shared<const ContactSprings>(), std::make_shared<const Repulsion>(),
+          std::make_shared<const Attraction>()};
+}
+
+std::vector<std::string> contribution_names(const InteractionModel& m) {
+  std::vector<std::string> names;
+  auto add = [&](std::string_view n) {
+    for (const auto& x : names)
+      if (x == n) return;
+    names.emplace_back(n);
+  };
+  add(kLubrication.contribution);
+  add(kDashpot.contribution);
+  for (const auto& k : m.forces) add(k->name());
+  return names;
+}
+
+std::size_t index_of(const std::vector<std::string>& names, std::string_view name) {
+  for (std::size_t c = 0; c < names.size(); ++c)
+    if (names[c] == name) return c;
+  throw std::logic_error("pairs: no stress contribution named '" + std::string(name) + "'");
+}
+
+std::vector<std::size_t> contribution_of_kinds(const InteractionModel& m) {
+  const auto names = contribution_names(m);
+  std::vector<std::size_t> out;
+  for (const auto& k : m.forces) out.push_back(index_of(names, k->name()));
+  return out;
+}
+
+void visit_pair_forces(const ParticleStore& s, const std::vector<PairState>& pairs, const ContactBook& contacts,
+                       const InteractionModel& m,
+                       const std::function<void(std::size_t, const PairState&, const interactions::PairForceTorque&)>& visit) {
+  std::vector<std::size_t> present;
+  for (std::size_t k = 0; k < m.forces.size(); ++k)
+    if (m.forces[k]->present(m)) present.push_back(k);
+  for (const PairState& p : pairs) {
+    const double ai = s.radius[p.i], aj = s.radius[p.j];
+    for (std::size_t k : present) {
+      const ForceKind& kind = *m.forces[k];
+      if (kind.acts(p, ai, aj, m)) visit(k, p, kind.force(p, s, contacts, m));
+    }
+  }
+}
+
+}  // namespace jamflow::pairs
