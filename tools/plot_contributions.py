@@ -3,7 +3,8 @@
 vs sigma_hat at one (phi, F_A) (PRL Fig. 3, Fig. S4); dashed vertical line: fitted yield stress.
 
 Input: the flow-curve table (columns phi, F_A, stress, eta_r, eta_hydro, eta_contact, eta_repulsion,
-eta_attraction, state) and optionally fit.json (for sigma_y). Output: a PNG.
+eta_attraction, state; every further eta_<name> column, a stress contribution of another interaction
+kind, is drawn under its name) and optionally fit.json (for sigma_y). Output: a PNG.
 Example: plot_contributions.py --table table.csv --fit fit/fit.json --phi 0.56 --FA 0.3 --out fig3a.png
 """
 import argparse
@@ -32,7 +33,9 @@ def main():
     fig, ax = jp.new_figure()
     series = [("total", rows["eta_r"]), ("hydrodynamic", rows["eta_hydro"]), ("contact", rows["eta_contact"]),
               ("conservative (R+A)", rows["eta_repulsion"] + rows["eta_attraction"])]
-    for (label, values), marker in zip(series, "osd^"):
+    standard = {"eta_r", "eta_r_err", "eta_hydro", "eta_contact", "eta_repulsion", "eta_attraction"}
+    series += [(column[4:], rows[column]) for column in table if column.startswith("eta_") and column not in standard]
+    for (label, values), marker in zip(series, "osd^vph*"):
         v = values[order]
         keep = v > 0
         ax.plot(s[keep], v[keep], marker + "-", ms=4, lw=0.8, label=label)

@@ -256,10 +256,10 @@ FlowPoint read_run_summary(std::istream& in, const std::string& name, const std:
   p.N2_err = optional_number(j, {"N2", "stderr"});
   p.frictional_fraction = optional_number(j, {"frictional_fraction", "mean"});
   p.frictional_fraction_err = optional_number(j, {"frictional_fraction", "stderr"});
-  p.eta_hydro = optional_number(j, {"eta_contributions", "hydrodynamic", "mean"});
-  p.eta_contact = optional_number(j, {"eta_contributions", "contact", "mean"});
-  p.eta_repulsion = optional_number(j, {"eta_contributions", "repulsion", "mean"});
-  p.eta_attraction = optional_number(j, {"eta_contributions", "attraction", "mean"});
+  // Every contribution the run reports, by name (its stress breakdown, pairs/kinds.hpp).
+  if (const json* parts = find_path(j, {"eta_contributions"}); parts && parts->is_object())
+    for (const auto& item : parts->items())
+      p.contributions[item.key()] = optional_number(j, {"eta_contributions", item.key().c_str(), "mean"});
   p.run_dir = run_dir;
   if (p.flowing() && !std::isfinite(p.eta_r)) {
     throw InputError(fmt::format("{}: flowing run without 'eta_r.mean'", name));

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -59,12 +60,22 @@ const std::map<std::string, double FlowPoint::*>& numeric_columns() {
       {"N2_err", &FlowPoint::N2_err},
       {"frictional_fraction", &FlowPoint::frictional_fraction},
       {"frictional_fraction_err", &FlowPoint::frictional_fraction_err},
-      {"eta_hydro", &FlowPoint::eta_hydro},
-      {"eta_contact", &FlowPoint::eta_contact},
-      {"eta_repulsion", &FlowPoint::eta_repulsion},
-      {"eta_attraction", &FlowPoint::eta_attraction},
   };
   return columns;
+}
+
+// Contributions every table has a column for, in this order (they were fixed columns before
+// contributions were keyed by name; committed tables and plots rely on their places).
+const std::vector<std::string>& standard_contributions() {
+  static const std::vector<std::string> names = {"hydrodynamic", "contact", "repulsion", "attraction"};
+  return names;
+}
+
+/// The contribution name of a table column, or "" if it is none.
+std::string contribution_of_column(const std::string& column) {
+  if (column == "eta_hydro") return "hydrodynamic";
+  if (column.rfind("eta_", 0) != 0 || column == "eta_r" || column == "eta_r_err") return "";
+  return column.substr(4);
 }
 
 /// Values no run can have produced: the fits would take them as data. Missing optional
@@ -81,6 +92,8 @@ void check_row(const FlowPoint& p, const std::string& where) {
     const double v = p.*member;
     if (std::isinf(v)) refuse(name.c_str(), v, "finite, or empty / nan when missing");
   }
+  for (const auto& [name, v] : p.contributions)
+    if (std::isinf(v)) refuse(contribution_column(name).c_str(), v, "finite, or empty / nan when missing");
 }
 
 std::string format_number(double value) {
@@ -93,11 +106,33 @@ bool is_known_state(const std::string& state) {
   return state == kStateFlowing || state == kStateUnyielded || state == kStateShearJammed;
 }
 
+double FlowPoint::contribution(const std::string& name) const {
+  const auto it = contributions.find(name);
+  return it == contributions.end() ? kNaN : it->second;
+}
+
+std::string contribution_column(const std::string& name) {
+  return name == "hydrodynamic" ? "eta_hydro" : "eta_" + name;
+}
+
 const std::vector<std::string>& flow_table_columns() {
-  static const std::vector<std::string> columns = {
-      "phi", "F_A", "N", "stress", "shear_rate", "shear_rate_err", "eta_r", "eta_r_err",
-      "N1", "N1_err", "N2", "N2_err", "frictional_fraction", "frictional_fraction_err",
-      "eta_hydro", "eta_contact", "eta_repulsion", "eta_attraction", "state", "run_dir"};
+  static const std::vector<std::string> columns = flow_table_columns(std::vector<FlowPoint>{});
+  return columns;
+}
+
+std::vector<std::string> flow_table_columns(const std::vector<FlowPoint>& points) {
+  std::vector<std::string> columns = {"phi", "F_A", "N", "stress", "shear_rate", "shear_rate_err", "eta_r",
+                                      "eta_r_err", "N1", "N1_err", "N2", "N2_err", "frictional_fraction",
+                                      "frictional_fraction_err"};
+  std::vector<std::string> names = standard_contributions();
+  std::set<std::string> further;
+  for (const FlowPoint& p : points)
+    for (const auto& [name, value] : p.contributions)
+      if (std::find(names.begin(), names.end(), name) == names.end()) further.insert(name);
+  names.insert(names.end(), further.begin(), further.end());
+  for (const auto& name : names) columns.push_back(contribution_column(name));
+  columns.push_back("state");
+  columns.push_back("run_dir");
   return columns;
 }
 
@@ -139,6 +174,12 @@ std::vector<FlowPoint> read_flow_table(std::istream& in, const std::string& sour
                           : parse_number(fields[it->second],
                                          fmt::format("{}:{} column {}", source_name, line_number, name));
     }
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      const std::string name = contribution_of_column(header[c]);
+      if (!name.empty())
+        point.contributions[name] =
+            parse_number(fields[c], fmt::format("{}:{} column {}", source_name, line_number, header[c]));
+    }
     point.state = fields[index.at("state")];
     if (!is_known_state(point.state)) {
       throw InputError(fmt::format("{}:{}: state '{}' unknown; allowed: flowing, unyielded, shear_jammed",
@@ -152,7 +193,7 @@ std::vector<FlowPoint> read_flow_table(std::istream& in, const std::string& sour
 }
 
 void write_flow_table(const std::vector<FlowPoint>& points, std::ostream& out) {
-  const auto& columns = flow_table_columns();
+  const std::vector<std::string> columns = flow_table_columns(points);
   for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
   out << '\n';
   for (const FlowPoint& p : points) {
@@ -161,6 +202,8 @@ void write_flow_table(const std::vector<FlowPoint>& points, std::ostream& out) {
         out << p.state;
       } else if (name == "run_dir") {
         out << p.run_dir;
+      } else if (const std::string part = contribution_of_column(name); !part.empty()) {
+        out << format_number(p.contribution(part));
       } else {
         out << format_number(p.*numeric_columns().at(name));
       }

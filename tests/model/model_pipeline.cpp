@@ -21,10 +21,11 @@ int main(int argc, char** argv) {
   for (FlowPoint& p : rows) {
     // Plot-only columns: a plausible split of eta_r and N2 (not model output, not tested).
     if (!p.flowing()) continue;
-    p.eta_hydro = 2.0;
-    p.eta_contact = p.eta_r * p.frictional_fraction;
-    p.eta_repulsion = 0.6 * (p.eta_r - p.eta_contact - 2.0);
-    p.eta_attraction = 0.4 * (p.eta_r - p.eta_contact - 2.0);
+    const double contact = p.eta_r * p.frictional_fraction;
+    p.contributions = {{"hydrodynamic", 2.0},
+                       {"contact", contact},
+                       {"repulsion", 0.6 * (p.eta_r - contact - 2.0)},
+                       {"attraction", 0.4 * (p.eta_r - contact - 2.0)}};
     p.N2 = -0.4 * p.stress * (0.2 + p.frictional_fraction);
     p.N2_err = 0.05 * std::abs(p.N2);
     p.run_dir = "synthetic";

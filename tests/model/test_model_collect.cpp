@@ -69,10 +69,10 @@ TEST(ModelCollect, TableMatchesSummaries) {
     expect_same(p.frictional_fraction, mean_or_nan(j, "frictional_fraction"), "frictional_fraction");
     if (j.contains("eta_r")) expect_same(p.eta_r_err, j["eta_r"]["stderr"], "eta_r_err");
     if (j.contains("eta_contributions")) {
-      expect_same(p.eta_contact, j["eta_contributions"]["contact"]["mean"], "eta_contact");
-      expect_same(p.eta_attraction, j["eta_contributions"]["attraction"]["mean"], "eta_attraction");
+      expect_same(p.contribution("contact"), j["eta_contributions"]["contact"]["mean"], "eta_contact");
+      expect_same(p.contribution("attraction"), j["eta_contributions"]["attraction"]["mean"], "eta_attraction");
     } else {
-      EXPECT_TRUE(std::isnan(p.eta_contact));
+      EXPECT_TRUE(std::isnan(p.contribution("contact")));
     }
   }
 }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,18 +26,29 @@ struct FlowPoint {
   double N1 = 0.0, N1_err = 0.0;
   double N2 = 0.0, N2_err = 0.0;
   double frictional_fraction = 0.0, frictional_fraction_err = 0.0;
-  double eta_hydro = 0.0, eta_contact = 0.0, eta_repulsion = 0.0, eta_attraction = 0.0;
+  /// Viscosity of each stress contribution, by its name in the run's outputs (summary.json
+  /// eta_contributions.<name>.mean; table column eta_<name>, eta_hydro for "hydrodynamic").
+  std::map<std::string, double> contributions;
   std::string state = kStateFlowing;
   std::string run_dir;
 
   bool flowing() const { return state == kStateFlowing; }
+  /// contributions[name], NaN if the point has none of that name.
+  double contribution(const std::string& name) const;
 };
 
-// Column order of the table (collect writes exactly these).
+// Column order of the table for points with the standard contributions (hydrodynamic,
+// contact, repulsion, attraction): what collect writes for jamflow's own runs.
 const std::vector<std::string>& flow_table_columns();
+// The columns for these points: the standard ones, with a column eta_<name> for every further
+// contribution name (sorted) before "state".
+std::vector<std::string> flow_table_columns(const std::vector<FlowPoint>& points);
+// The table column of a contribution: eta_<name> ("eta_hydro" for "hydrodynamic").
+std::string contribution_column(const std::string& name);
 
 // Reads a comma-separated table with a header line. Required columns: phi, F_A, stress, eta_r,
-// eta_r_err, frictional_fraction, state; the others of flow_table_columns() are optional (NaN).
+// eta_r_err, frictional_fraction, state; the others of flow_table_columns() are optional (NaN),
+// and every further eta_<name> column is read as contribution <name>.
 // Throws jamflow::InputError naming the file, line and column on malformed input and on
 // values no run produces (phi outside (0, 1), F_A < 0, a non-finite stress, an infinite
 // value, a flowing row without a positive eta_r).
