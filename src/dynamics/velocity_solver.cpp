@@ -110,6 +110,54 @@ BreakdownParts breakdown_parts(const ParticleStore& s, const std::vector<pairs::
   return b;
 }
 
+/// With a breakdown: the velocities driven by each contribution's forces, one solve per
+/// contribution after the hydrodynamic one (slots 1, 2, ... in contribution order; a
+/// contribution without forces gets zero velocities and keeps its slot number).
+template <class Solve>
+std::vector<Field> solve_by_contribution(MPI_Comm comm, const Domain& d, const ParticleStore& s,
+                                         const pairs::ForceTerms& f, Solve& solve_slot) {
+  std::vector<Field> driven(f.names.size());
+  int slot = 1;
+  for (std::size_t c = 0; c < f.names.size(); ++c) {
+    if (c == kHydro) continue;
+    const std::vector<double>& term = f.forces[c];
+    driven[c] = term.empty() || all_zero(comm, term) ? Field{std::vector<Vec3>(s.size()), std::vector<Vec3>(s.size())}
+                                                     : to_field(d, s, solve_slot(term, slot));
+    ++slot;
+  }
+  return driven;
+}
+
+/// The sum of the driven fields (the hydrodynamic entry is empty and skipped).
+Field sum_fields(const std::vector<Field>& driven, std::size_t n) {
+  Field sum{std::vector<Vec3>(n), std::vector<Vec3>(n)};
+  for (std::size_t c = 0; c < driven.size(); ++c) {
+    if (c == kHydro) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      sum.u[i] += driven[c].u[i];
+      sum.w[i] += driven[c].w[i];
+    }
+  }
+  return sum;
+}
+
+/// The breakdown at shear rate `rate` from the reduced sums g (g[2 + c]: proportional part of
+/// contribution c, g[2 + n + c]: its independent part).
+stress::StressBreakdown combine(const BreakdownParts& parts, const std::vector<std::string>& names,
+                                const std::vector<SymTensor>& g, double rate) {
+  const std::size_t n = names.size();
+  stress::StressBreakdown b{names, std::vector<SymTensor>(n)};
+  for (std::size_t c = 0; c < n; ++c) {
+    const SymTensor& p = g[2 + c];
+    const SymTensor& q = g[2 + n + c];
+    // Only the parts a contribution has are combined (no "+ 0" on a part it lacks).
+    if (parts.has_proportional[c] && parts.has_independent[c]) b.parts[c] = rate * p + q;
+    else if (parts.has_proportional[c]) b.parts[c] = rate * p;
+    else b.parts[c] = q;
+  }
+  return b;
+}
+
 }  // namespace
 
 VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const SolverSettings& settings)
@@ -171,24 +219,11 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
   // Rate-proportional part (slot 0) and rate-independent part(s): with a breakdown, one
   // solve per contribution that has forces (slots 1, 2, ... in contribution order).
   Field flow = to_field(d, s, solve_slot(f.flow, 0));
-  const std::size_t n_parts = f.names.size();
-  std::vector<Field> driven(n_parts);  // velocities driven by each contribution's forces
+  std::vector<Field> driven(f.names.size());  // velocities driven by each contribution's forces
   Field indep;
   if (breakdown) {
-    int slot = 1;
-    indep.u.assign(s.size(), Vec3{});
-    indep.w.assign(s.size(), Vec3{});
-    for (std::size_t c = 0; c < n_parts; ++c) {
-      if (c == kHydro) continue;
-      const std::vector<double>& term = f.forces[c];
-      driven[c] = term.empty() || all_zero(comm_, term) ? Field{std::vector<Vec3>(s.size()), std::vector<Vec3>(s.size())}
-                                                        : to_field(d, s, solve_slot(term, slot));
-      ++slot;
-      for (std::size_t i = 0; i < s.size(); ++i) {
-        indep.u[i] += driven[c].u[i];
-        indep.w[i] += driven[c].w[i];
-      }
-    }
+    driven = solve_by_contribution(comm_, d, s, f, solve_slot);
+    indep = sum_fields(driven, s.size());
   } else {
     indep = to_field(d, s, solve_slot(sum_terms(rate_independent, n6), 1));
   }
@@ -232,18 +267,7 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
     mo.u[i] = indep.u[i] + mo.rate * flow.u[i];
     mo.w[i] = indep.w[i] + mo.rate * flow.w[i];
   }
-  if (breakdown) {
-    breakdown->names = f.names;
-    breakdown->parts.assign(n_parts, SymTensor{});
-    for (std::size_t c = 0; c < n_parts; ++c) {
-      const SymTensor& p = g[2 + c];
-      const SymTensor& q = g[2 + n_parts + c];
-      // Only the parts a contribution has are combined (no "+ 0" on a part it lacks).
-      if (parts.has_proportional[c] && parts.has_independent[c]) breakdown->parts[c] = mo.rate * p + q;
-      else if (parts.has_proportional[c]) breakdown->parts[c] = mo.rate * p;
-      else breakdown->parts[c] = q;
-    }
-  }
+  if (breakdown) *breakdown = combine(parts, f.names, g, mo.rate);
   return mo;
 }
 

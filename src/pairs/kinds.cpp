@@ -77,7 +77,12 @@ std::vector<std::string> contribution_names(const InteractionModel& m) {
   };
   add(kLubrication.contribution);
   add(kDashpot.contribution);
-  for (const auto& k : m.forces) add(k->name());
+  for (const auto& k : m.forces) {
+    // The hydrodynamic contribution has no forces of its own (the breakdown skips it).
+    if (k->name() == kLubrication.contribution)
+      throw std::logic_error("pairs: a force kind may not be named '" + k->name() + "'");
+    add(k->name());
+  }
   return names;
 }
 
