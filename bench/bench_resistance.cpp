@@ -40,6 +40,19 @@
 #include "benchmark_model.hpp"
 
 namespace {
+// What this program measured when it was written (block Jacobi + ICC(0), a setup at every
+// assembly, the plain warm start); -pc_type and the other options still override it.
+jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
+  jamflow::hydro::SolverOptions o;
+  o.rtol = rtol;
+  o.guess_depth = 1;
+  o.pc_lag = 1;
+  o.preconditioner = jamflow::hydro::PreconditionerKind::block_icc;
+  return o;
+}
+}  // namespace
+
+namespace {
 
 using jamflow::Configuration;
 using jamflow::ParticleStore;
@@ -272,9 +285,9 @@ Measurement measure(PreparedCase& c, const Candidate& cand, const std::string& p
                     MPI_Comm comm) {
   Measurement m;
   set_candidate_options(cand, prefix);
-  hydro::ResistanceSystem sys(comm, prefix);
-  sys.set_rtol(s.rtol);
-  sys.set_max_iterations(s.max_it);
+  auto options = block_icc_options(s.rtol);
+  options.max_iterations = static_cast<int>(s.max_it);
+  hydro::ResistanceSystem sys(comm, prefix, options);
   const auto n_local = static_cast<PetscInt>(c.store.n_owned);
   sys.set_structure(n_local, static_cast<PetscInt>(c.domain->first_block()), c.structure);
   auto assemble = [&] { hydro::assemble_resistance(sys, c.store, c.pair_states, c.domain->block_index(), c.model.drag); };
@@ -288,7 +301,7 @@ Measurement measure(PreparedCase& c, const Candidate& cand, const std::string& p
   try {
     for (int r = 0; r < s.reps; ++r) {
       assemble();               // a fresh matrix, as in every real step: the PC is set up again
-      sys.clear_warm_starts();  // zero initial guess: the cost of a cold solve
+      sys.solver().clear_warm_starts();  // zero initial guess: the cost of a cold solve
       hydro::SolveStats st;
       const double t = timed_max_over_ranks(comm, [&] { st = sys.solve(c.rhs.data(), x.data(), 0); });
       m.solve_ms = std::min(m.solve_ms, 1e3 * t);

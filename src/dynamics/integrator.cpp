@@ -206,9 +206,9 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   std::vector<pairs::PairState> p2;
 
   if (settings_.method == config::IntegratorMethod::heun) {
-    solver_.system().reuse_preconditioner(true);
+    solver_.mobility().reuse_preconditioner(true);
     const Motion m1 = solver_.solve(domain_, s, *p1_for_solve, st.contacts, model_, drive, volume, nullptr);
-    solver_.system().reuse_preconditioner(false);
+    solver_.mobility().reuse_preconditioner(false);
     check_finite(domain_.comm(), m1, s.n_owned);
     rep.cg_iterations += m1.cg_iterations;
     rep.seconds_assembly += m1.seconds_assembly;

@@ -65,29 +65,23 @@ std::vector<PetscInt> overlap_blocks(const Domain& d, const ParticleStore& s, do
     d.decomposition().ranks_near(s.position[i], width, near);
     if (std::binary_search(near.begin(), near.end(), rank)) out.push_back(static_cast<PetscInt>(block));
   }
-  return out;  // ResistanceSystem sorts and removes the images of one particle
+  return out;  // MobilitySolver sorts and removes the images of one particle
 }
 
 }  // namespace
 
-VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const SolverSettings& settings)
-    : comm_(comm), system_(comm, prefix) {
-  system_.set_rtol(settings.rtol);
-  system_.set_max_iterations(settings.max_iterations);
-  system_.set_guess_depth(settings.guess_depth);
-  system_.set_preconditioner_lag(settings.preconditioner_lag);
-  system_.set_preconditioner(settings.preconditioner);
-  overlap_width_ = settings.overlap_width;
-}
+VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const hydro::SolverOptions& options)
+    : comm_(comm), matrix_(comm, prefix), mobility_(matrix_, options) {}
 
 void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix,
                                    bool renumbered) {
   const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
-  system_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols,
-                        overlap_blocks(d, s, overlap_width_));
-  assembler_.prepare(system_, s, d.pairs(), in_matrix, d.block_index());
+  const hydro::StructureChange change =
+      matrix_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols);
+  mobility_.set_structure(change, overlap_blocks(d, s, mobility_.options().overlap_width));
+  assembler_.prepare(matrix_, s, d.pairs(), in_matrix, d.block_index());
   // A rebuild may renumber the particles: old solutions are then no guesses.
-  if (renumbered) system_.clear_warm_starts();
+  if (renumbered) mobility_.clear_warm_starts();
 }
 
 Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std::vector<pairs::PairState>& ps,
@@ -98,14 +92,15 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
   assembler_.fill(s, ps, m.drag);
   const pairs::ForceTerms f = pairs::evaluate_forces(s, ps, contacts, m);
   mo.seconds_local = MPI_Wtime() - t0;
-  assembler_.submit(system_);
+  assembler_.submit(matrix_);
+  mobility_.matrix_assembled();
   const std::size_t n6 = 6 * s.n_owned;
   double t1 = MPI_Wtime();
   mo.seconds_assembly = t1 - t0;
 
   auto solve_slot = [&](const std::vector<double>& rhs, int slot) {
     std::vector<double> x(n6, 0.0);
-    const auto st = system_.solve(rhs.data(), x.data(), slot);
+    const auto st = mobility_.solve(rhs.data(), x.data(), slot);
     mo.cg_iterations += static_cast<int>(st.iterations);
     return x;
   };

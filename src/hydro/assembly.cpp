@@ -22,7 +22,7 @@ std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& s, const
   return cols;
 }
 
-void ResistanceAssembler::prepare(const ResistanceSystem& sys, const ParticleStore& s,
+void ResistanceAssembler::prepare(const BlockMatrix& sys, const ParticleStore& s,
                                   const std::vector<neighbour::Pair>& list, const std::vector<char>& in_matrix,
                                   const std::vector<std::int64_t>& block) {
   auto slot = [&](std::size_t a, std::size_t b) {
@@ -50,13 +50,7 @@ void ResistanceAssembler::prepare(const ResistanceSystem& sys, const ParticleSto
   values_.assign(36 * sys.structure_blocks(), 0.0);
 }
 
-void ResistanceAssembler::assemble(ResistanceSystem& sys, const ParticleStore& s,
-                                   const std::vector<pairs::PairState>& ps, double drag) {
-  fill(s, ps, drag);
-  submit(sys);
-}
-
-void ResistanceAssembler::submit(ResistanceSystem& sys) const { sys.assemble_all(values_); }
+void ResistanceAssembler::submit(BlockMatrix& matrix) const { matrix.assemble_all(values_); }
 
 void ResistanceAssembler::fill(const ParticleStore& s, const std::vector<pairs::PairState>& ps, double drag) {
   std::fill(values_.begin(), values_.end(), 0.0);
@@ -97,8 +91,10 @@ void assemble_resistance(ResistanceSystem& sys, const ParticleStore& s, const st
     active[k] = ps[k].lubricated || ps[k].contact;
   }
   ResistanceAssembler a;
-  a.prepare(sys, s, list, active, block);
-  a.assemble(sys, s, ps, drag);
+  a.prepare(sys.blocks(), s, list, active, block);
+  a.fill(s, ps, drag);
+  a.submit(sys.blocks());
+  sys.solver().matrix_assembled();
 }
 
 }  // namespace jamflow::hydro

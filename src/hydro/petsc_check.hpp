@@ -5,7 +5,6 @@
 #include <petscsys.h>
 
 #include "jamflow/hydro/petsc_errors.hpp"
-#include "jamflow/hydro/resistance_system.hpp"
 
 namespace jamflow::hydro::detail {
 

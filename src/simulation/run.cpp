@@ -12,7 +12,7 @@
 #include <optional>
 
 #include "jamflow/dynamics/integrator.hpp"
-#include "jamflow/hydro/resistance_system.hpp"
+#include "jamflow/hydro/solve_diagnostics.hpp"
 #include "jamflow/input_error.hpp"
 #include "jamflow/io/atomic_file.hpp"
 #include "jamflow/io/snapshot.hpp"
@@ -20,6 +20,7 @@
 #include "jamflow/particles/lfdem_format.hpp"
 #include "jamflow/simulation/checkpoint.hpp"
 #include "jamflow/simulation/flow_state.hpp"
+#include "jamflow/simulation/solver_options.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
 namespace jamflow::simulation {
@@ -152,12 +153,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   for (double a : config.radius) a_max = std::max(a_max, a);
   domain_.emplace(comm_, config.box, model_.pair_range(a_max, a_max), scene_.neighbour.skin,
                   scene_.decomposition.repartition_threshold);
-  solver_.emplace(comm_, opt_.petsc_prefix,
-                  dynamics::SolverSettings{scene_.solver.ksp_rtol, scene_.solver.ksp_max_it, scene_.solver.guess_depth,
-                                           scene_.solver.pc_lag, scene_.solver.overlap,
-                                           scene_.solver.preconditioner == config::Preconditioner::pbjacobi
-                                               ? hydro::ResistanceSystem::Preconditioner::point_block_jacobi
-                                               : hydro::ResistanceSystem::Preconditioner::block_icc});
+  solver_.emplace(comm_, opt_.petsc_prefix, solver_options(scene_.solver));
   dynamics::StepSettings st;
   st.method = scene_.integrator.method;
   st.disp_max = scene_.integrator.disp_max;
@@ -591,7 +587,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"rebuilds", timings_.rebuilds},
                       {"rebalances", timings_.rebalances},
                       {"restructures", timings_.restructures},
-                      {"preconditioner_fallbacks", solver_->system().preconditioner_fallbacks()},
+                      {"preconditioner_fallbacks", solver_->mobility().preconditioner_fallbacks()},
                       {"dt_limits", dt_limits_json()},
                       {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
                                    {"solve", timings_.solve}, {"stress", timings_.stress},

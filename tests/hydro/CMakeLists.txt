@@ -6,3 +6,6 @@ target_link_libraries(hydro_measure_solver PRIVATE jamflow::hydro jamflow_warnin
 target_include_directories(hydro_measure_solver PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 jamflow_add_gtest(NAME test_solution_history SOURCES test_solution_history.cpp LIBS jamflow::hydro RANKS 1 2 TIMEOUT 120)
+
+# PreconditionerPolicy's decisions and SolverOptions' checks (no solve).
+jamflow_add_gtest(NAME test_preconditioner_policy SOURCES test_preconditioner_policy.cpp LIBS jamflow::hydro TIMEOUT 60)

@@ -15,6 +15,19 @@
 
 #include "synthetic_system.hpp"
 
+namespace {
+// What this program measured when it was written (block Jacobi + ICC(0), a setup at every
+// assembly, the plain warm start); -pc_type and the other options still override it.
+jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
+  jamflow::hydro::SolverOptions o;
+  o.rtol = rtol;
+  o.guess_depth = 1;
+  o.pc_lag = 1;
+  o.preconditioner = jamflow::hydro::PreconditionerKind::block_icc;
+  return o;
+}
+}  // namespace
+
 using jamflow::hydro::ResistanceSystem;
 using jamflow::hydro::MultiRhsMethod;
 namespace testing = jamflow::hydro::testing;
@@ -129,7 +142,7 @@ int main(int argc, char** argv) {
       for (std::size_t pos = 0; (pos = o.find('-', pos)) != std::string::npos; ++pos)
         if (pos == 0 || o[pos - 1] == ' ') { o.insert(pos + 1, prefix); pos += prefix.size(); }
       PetscOptionsInsertString(nullptr, o.c_str());
-      ResistanceSystem rs(PETSC_COMM_WORLD, prefix);
+      ResistanceSystem rs(PETSC_COMM_WORLD, prefix, block_icc_options());
       Timing assembly, solve, wall;
       PetscInt its = 0;
       for (int step = 0; step < reps + 1; ++step) {
@@ -140,7 +153,7 @@ int main(int argc, char** argv) {
         double t_asm = MPI_Wtime() - t0;
         auto b = rhs(lo, hi, 0.0, step);
         std::vector<double> x(b.size());
-        rs.clear_warm_starts();
+        rs.solver().clear_warm_starts();
         // CPU time (toolchain.md: on the loaded machine CPU time is the quiet-machine figure).
         // The solve includes the numeric PC setup / refactorisation after the new assembly.
         std::clock_t c1 = std::clock();
@@ -163,14 +176,14 @@ int main(int argc, char** argv) {
       std::printf("\n| two-rhs method | start | its (rhs0, rhs1) | both, cpu min | both, cpu mean | both, wall min |\n|---|---|---|---|---|---|\n");
     for (bool warm : {false, true}) {
       for (auto method : {MultiRhsMethod::kSequentialSolves, MultiRhsMethod::kKspMatSolve}) {
-        ResistanceSystem rs(PETSC_COMM_WORLD);
+        ResistanceSystem rs(PETSC_COMM_WORLD, "", block_icc_options());
         Timing both, both_cpu;
         PetscInt its0 = 0, its1 = 0;
         for (int step = 0; step < reps + 1; ++step) {
           testing::assemble(rs, perturbed(base, step), PETSC_COMM_WORLD, step == 0);
           auto b0 = rhs(lo, hi, 0.0, step), b1 = rhs(lo, hi, 1.3, step);
           std::vector<double> x0(b0.size()), x1(b1.size());
-          if (!warm) rs.clear_warm_starts();
+          if (!warm) rs.solver().clear_warm_starts();
           MPI_Barrier(PETSC_COMM_WORLD);
           const double t0 = MPI_Wtime();
           const std::clock_t c0 = std::clock();

@@ -194,9 +194,9 @@ inline void assemble(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm 
 inline void assemble_values(ResistanceSystem& rs, const SyntheticSystem& sys, MPI_Comm comm,
                             bool set_structure = true) {
   const auto [lo, hi] = owned_rows(rs, sys, comm, set_structure);
-  std::vector<double> values(36 * rs.structure_blocks(), 0.0);
+  std::vector<double> values(36 * rs.blocks().structure_blocks(), 0.0);
   for_each_owned_addition(sys, lo, hi, [&](PetscInt r, PetscInt c, const Block6& b) {
-    double* v = values.data() + 36 * rs.structure_slot(r, c);
+    double* v = values.data() + 36 * rs.blocks().structure_slot(r, c);
     for (int k = 0; k < 36; ++k) v[k] += b[k];
   });
   rs.assemble_all(values);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "synthetic_system.hpp"
+#include "support/reference_solver_options.hpp"
 
 namespace jamflow::hydro {
 namespace {
@@ -110,9 +111,9 @@ class ScopedOption {
 
 TEST(ResistanceSystem, AssembledMatrixIsExactlySymmetric) {
   const auto sys = make_synthetic(300, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
-  const auto a = rs.gather_dense();
+  const auto a = gather_dense(rs.blocks());
   if (comm_rank() == 0) {
     const std::size_t n = 6 * 300;
     ASSERT_EQ(a.size(), n * n);
@@ -121,13 +122,13 @@ TEST(ResistanceSystem, AssembledMatrixIsExactlySymmetric) {
       for (std::size_t j = 0; j < i; ++j) asymmetric += a[i * n + j] != a[j * n + i];
     EXPECT_EQ(asymmetric, 0u);
   }
-  EXPECT_TRUE(rs.is_symmetric(0.0));
+  EXPECT_TRUE(is_symmetric(rs.blocks(), 0.0));
 }
 
 TEST(ResistanceSystem, IsSymmetricDetectsAnAsymmetricBlock) {
   // Negative control for is_symmetric: one off-diagonal block perturbed on one side only.
   const auto sys = make_synthetic(40, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   rs.begin_assembly();
   const auto& p = sys.pairs.back();
@@ -136,16 +137,16 @@ TEST(ResistanceSystem, IsSymmetricDetectsAnAsymmetricBlock) {
   bump[1] = 1e-3;
   if (p.i >= lo && p.i < hi) rs.add_block(p.i, p.j, bump);
   rs.end_assembly();
-  EXPECT_FALSE(rs.is_symmetric(1e-10));
+  EXPECT_FALSE(is_symmetric(rs.blocks(), 1e-10));
 }
 
 TEST(ResistanceSystem, GatheredMatrixEqualsSerialDenseAssemblyBitwise) {
   const auto sys = make_synthetic(300, 1.0, 2, 30);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
-  EXPECT_EQ(entries_differing_from_dense(rs.gather_dense(), sys), 0u) << "entries differing from the serial dense assembly";
+  EXPECT_EQ(entries_differing_from_dense(gather_dense(rs.blocks()), sys), 0u) << "entries differing from the serial dense assembly";
   // The sorted triplets store exactly the declared block pattern (36 entries per block).
-  const auto t = rs.gather_triplets();
+  const auto t = gather_triplets(rs.blocks());
   if (comm_rank() == 0) {
     std::size_t blocks = 0;
     for (const auto& row : sys.columns()) blocks += row.size();
@@ -160,12 +161,12 @@ TEST(ResistanceSystem, DirectValueWritesGiveTheSerialDenseAssemblyBitwise) {
   // the serial dense assembly to the last bit, again after a second assembly with other values.
   for (int pass = 0; pass < 2; ++pass) {
     const auto sys = make_synthetic(300, pass == 0 ? 1.0 : 0.3, 2 + pass, 30);
-    ResistanceSystem rs(PETSC_COMM_WORLD);
+    ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
     if (pass == 1) assemble_values(rs, make_synthetic(300, 1.0, 3, 0), PETSC_COMM_WORLD);
     // pass 1: the same structure (same seed), new values
     assemble_values(rs, sys, PETSC_COMM_WORLD, pass == 0);
-    EXPECT_TRUE(rs.writes_values_directly()) << rs.matrix_type();
-    EXPECT_EQ(entries_differing_from_dense(rs.gather_dense(), sys), 0u) << "pass " << pass;
+    EXPECT_TRUE(rs.blocks().writes_values_directly()) << rs.blocks().type();
+    EXPECT_EQ(entries_differing_from_dense(gather_dense(rs.blocks()), sys), 0u) << "pass " << pass;
   }
 }
 
@@ -176,16 +177,16 @@ TEST(ResistanceSystem, DirectValueWritesPutEveryEntryOfAsymmetricBlocksInPlace) 
   const auto all = sys.columns();
   auto value = [](PetscInt row, PetscInt col, int i, int j) { return 1000.0 * row + 10.0 * col + 6 * i + j + 0.5; };
   auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   rs.set_structure(hi - lo, lo, std::vector<std::vector<PetscInt>>(all.begin() + lo, all.begin() + hi), {});
-  std::vector<double> values(36 * rs.structure_blocks());
+  std::vector<double> values(36 * rs.blocks().structure_blocks());
   for (PetscInt r = lo; r < hi; ++r)
     for (PetscInt c : all[r])
       for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j) values[36 * rs.structure_slot(r, c) + 6 * i + j] = value(r, c, i, j);
+        for (int j = 0; j < 6; ++j) values[36 * rs.blocks().structure_slot(r, c) + 6 * i + j] = value(r, c, i, j);
   rs.assemble_all(values);
-  EXPECT_TRUE(rs.writes_values_directly());
-  const auto a = rs.gather_dense();
+  EXPECT_TRUE(rs.blocks().writes_values_directly());
+  const auto a = gather_dense(rs.blocks());
   if (comm_rank() != 0) return;
   const std::size_t n = 6 * static_cast<std::size_t>(sys.n_particles);
   std::vector<double> expected(n * n, 0.0);
@@ -206,15 +207,14 @@ TEST(ResistanceSystem, OtherMatrixTypesThroughOptionsGiveTheSameMatrixAndSolutio
   const auto ref_x = comm_rank() == 0 ? dense_cholesky_solve(ref_a, gather_vector(b)) : (gather_vector(b), std::vector<double>{});
   for (const char* type : {"aij", "sbaij"}) {
     ScopedOption opt("-jftypes_mat_type", type);
-    ResistanceSystem rs(PETSC_COMM_WORLD, "jftypes_");
-    rs.set_rtol(1e-12);
+    ResistanceSystem rs(PETSC_COMM_WORLD, "jftypes_", jamflow::testing_support::reference_solver_options(1e-12));
     assemble(rs, sys, PETSC_COMM_WORLD);
-    EXPECT_NE(rs.matrix_type().find(type), std::string::npos) << rs.matrix_type();
-    const auto a = rs.gather_dense();
-    ResistanceSystem through_petsc(PETSC_COMM_WORLD, "jftypes_");
+    EXPECT_NE(rs.blocks().type().find(type), std::string::npos) << rs.blocks().type();
+    const auto a = gather_dense(rs.blocks());
+    ResistanceSystem through_petsc(PETSC_COMM_WORLD, "jftypes_", jamflow::testing_support::reference_solver_options());
     assemble_values(through_petsc, sys, PETSC_COMM_WORLD);
-    EXPECT_FALSE(through_petsc.writes_values_directly()) << type;
-    const auto a_values = through_petsc.gather_dense();
+    EXPECT_FALSE(through_petsc.blocks().writes_values_directly()) << type;
+    const auto a_values = gather_dense(through_petsc.blocks());
     std::vector<double> x(b.size());
     rs.solve(b.data(), x.data(), 0);
     const auto x_all = gather_vector(x);
@@ -232,9 +232,9 @@ TEST(ResistanceSystem, MinimumEigenvalueIsTheDrag) {
   // on a uniform motion of all particles, so lambda_min(R) = d exactly (6-fold).
   const double d = 0.5;
   const auto sys = make_synthetic(60, d);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
-  const auto [lmin, lmax] = rs.eigenvalue_estimates();
+  const auto [lmin, lmax] = eigenvalue_estimates(rs.blocks());
   EXPECT_GT(lmin, 0.0);
   EXPECT_GE(lmin, d * (1 - 1e-8));  // Ritz values cannot undershoot lambda_min
   EXPECT_LT(lmin, d * 1.01);
@@ -256,8 +256,7 @@ TEST(ResistanceSystem, MinimumEigenvalueIsTheDrag) {
 
 TEST(ResistanceSystem, SolutionMatchesDenseCholesky) {
   const auto sys = make_synthetic(60, 1.0, 2, 5);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_rtol(1e-12);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-12));
   assemble(rs, sys, PETSC_COMM_WORLD);
   const auto b = local_rhs(sys);
   std::vector<double> x(b.size()), y(b.size());
@@ -279,19 +278,19 @@ TEST(ResistanceSystem, SolutionMatchesDenseCholesky) {
 
 TEST(ResistanceSystem, SameStructureKeepsTheMatrixAndANewOneRebuildsIt) {
   auto sys = make_synthetic(100, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   const Mat first = rs.matrix();
-  EXPECT_EQ(rs.structure_builds(), 1);
+  EXPECT_EQ(rs.blocks().structure_builds(), 1);
   auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
   auto all = sys.columns();
   std::vector<std::vector<PetscInt>> mine(all.begin() + lo, all.begin() + hi);
   EXPECT_FALSE(rs.set_structure(hi - lo, lo, mine));
   EXPECT_EQ(rs.matrix(), first);
-  EXPECT_EQ(rs.structure_builds(), 1);
+  EXPECT_EQ(rs.blocks().structure_builds(), 1);
   // Reassembly on the kept structure gives the reference matrix again (values were zeroed).
   assemble(rs, sys, PETSC_COMM_WORLD, false);
-  auto a = rs.gather_dense();
+  auto a = gather_dense(rs.blocks());
   if (comm_rank() == 0) { EXPECT_TRUE(a == dense_reference(sys)); }
 
   // A block outside the structure and a row owned elsewhere are errors, not silent changes.
@@ -308,15 +307,15 @@ TEST(ResistanceSystem, SameStructureKeepsTheMatrixAndANewOneRebuildsIt) {
   // One more pair: new pattern, new matrix, still equal to the reference.
   sys.pairs.push_back({0, sys.n_particles - 1, testing::pair_block({0.0, 0.0, 1.0}, 1.5)});
   assemble(rs, sys, PETSC_COMM_WORLD);
-  EXPECT_EQ(rs.structure_builds(), 2);
-  a = rs.gather_dense();
+  EXPECT_EQ(rs.blocks().structure_builds(), 2);
+  a = gather_dense(rs.blocks());
   if (comm_rank() == 0) { EXPECT_TRUE(a == dense_reference(sys)); }
 }
 
 TEST(ResistanceSystem, NonConvergenceThrowsWithTheReason) {
   ScopedOption opt("-jfnoconv_ksp_max_it", "2");
   const auto sys = make_synthetic(100, 1.0, 2, 10);
-  ResistanceSystem rs(PETSC_COMM_WORLD, "jfnoconv_");
+  ResistanceSystem rs(PETSC_COMM_WORLD, "jfnoconv_", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   const auto b = local_rhs(sys);
   std::vector<double> x(b.size());
@@ -334,7 +333,7 @@ TEST(ResistanceSystem, NonConvergenceThrowsWithTheReason) {
 
 TEST(ResistanceSystem, WarmStartReducesIterations) {
   const auto sys = make_synthetic(300, 1.0, 2, 30);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   const auto b = local_rhs(sys);
   auto b2 = b;
@@ -350,19 +349,17 @@ TEST(ResistanceSystem, WarmStartReducesIterations) {
 
   // The KSPMatSolve path gives the same solutions.
   std::vector<double> y0(b.size()), y1(b.size());
-  ResistanceSystem rs2(PETSC_COMM_WORLD);
+  ResistanceSystem rs2(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)), separate(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10));
   assemble(rs2, sys, PETSC_COMM_WORLD);
-  rs2.set_rtol(1e-10);
-  rs.set_rtol(1e-10);
-  rs.clear_warm_starts();
-  rs.solve(b.data(), x.data(), 0);
-  rs.solve(b2.data(), x_cold.data(), 1);
+  assemble(separate, sys, PETSC_COMM_WORLD);
+  separate.solve(b.data(), x.data(), 0);
+  separate.solve(b2.data(), x_cold.data(), 1);
   rs2.solve_many({b.data(), b2.data()}, {y0.data(), y1.data()}, {0, 1}, MultiRhsMethod::kKspMatSolve);
   EXPECT_LT(relative_difference(y0, x), 1e-8);
   EXPECT_LT(relative_difference(y1, x_cold), 1e-8);
 }
 
-class ReassemblyRefresh : public ::testing::TestWithParam<ResistanceSystem::Preconditioner> {};
+class ReassemblyRefresh : public ::testing::TestWithParam<jamflow::hydro::PreconditionerKind> {};
 
 TEST_P(ReassemblyRefresh, ReassemblyRefreshesThePreconditioner) {
   // Same structure, very different values: a stale ICC factor or stale inverted diagonal blocks
@@ -374,9 +371,9 @@ TEST_P(ReassemblyRefresh, ReassemblyRefreshesThePreconditioner) {
   const auto stiff = make_synthetic(300, 1.0, 2, 60);
   const auto b = local_rhs(soft);
   std::vector<double> x(b.size());
-  ResistanceSystem reused(PETSC_COMM_WORLD), fresh(PETSC_COMM_WORLD);
-  reused.set_preconditioner(GetParam());
-  fresh.set_preconditioner(GetParam());
+  auto options = jamflow::testing_support::reference_solver_options();
+  options.preconditioner = GetParam();
+  ResistanceSystem reused(PETSC_COMM_WORLD, "", options), fresh(PETSC_COMM_WORLD, "", options);
   assemble(reused, soft, PETSC_COMM_WORLD);
   reused.solve(b.data(), x.data(), 0);
   assemble(reused, stiff, PETSC_COMM_WORLD, false);
@@ -385,22 +382,21 @@ TEST_P(ReassemblyRefresh, ReassemblyRefreshesThePreconditioner) {
   const auto reference = fresh.solve(b.data(), x.data(), 1);
   EXPECT_EQ(after.iterations, reference.iterations);
   // The same through assemble_all's direct writes into the BAIJ arrays.
-  ResistanceSystem direct(PETSC_COMM_WORLD);
-  direct.set_preconditioner(GetParam());
+  ResistanceSystem direct(PETSC_COMM_WORLD, "", options);
   assemble_values(direct, soft, PETSC_COMM_WORLD);
   direct.solve(b.data(), x.data(), 0);
   assemble_values(direct, stiff, PETSC_COMM_WORLD, false);
-  EXPECT_TRUE(direct.writes_values_directly());
+  EXPECT_TRUE(direct.blocks().writes_values_directly());
   EXPECT_EQ(direct.solve(b.data(), x.data(), 1).iterations, reference.iterations);
 }
 
 INSTANTIATE_TEST_SUITE_P(Preconditioners, ReassemblyRefresh,
-                         ::testing::Values(ResistanceSystem::Preconditioner::block_icc,
-                                           ResistanceSystem::Preconditioner::point_block_jacobi));
+                         ::testing::Values(jamflow::hydro::PreconditionerKind::block_icc,
+                                           jamflow::hydro::PreconditionerKind::point_block_jacobi));
 
 TEST(ResistanceSystem, ZeroRightHandSideGivesZero) {
   const auto sys = make_synthetic(30, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   std::vector<double> b(rs.local_size(), 0.0), x(rs.local_size(), 1.0);
   rs.solve(b.data(), x.data(), 0);
@@ -413,7 +409,7 @@ TEST(ResistanceSystem, NearSingularStiffSystemConvergesWithDefaultPc) {
   // The rhs is a sum of equal and opposite pair forces, as in the physics (10.3): it has no
   // component on the nearly singular uniform-motion modes.
   const auto sys = make_synthetic(300, 1e-8, 2, 30);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   auto [lo, hi] = owned_range(sys.n_particles, comm_rank(), comm_size());
   std::vector<double> b(6 * static_cast<std::size_t>(hi - lo), 0.0);
@@ -454,13 +450,12 @@ TEST(ResistanceSystem, OverlapGivesAdditiveSchwarzWithTheDenseSolution) {
   const auto sys = make_synthetic(120, 1e-3, 2, 20);
   const auto b = local_rhs(sys);
   auto solve_with = [&](const std::vector<PetscInt>& overlap, std::string& pc) {
-    ResistanceSystem rs(PETSC_COMM_WORLD);
-    rs.set_rtol(1e-12);
+    ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-12));
     assemble(rs, sys, PETSC_COMM_WORLD, true, overlap);
     std::vector<double> x(b.size());
     const SolveStats st = rs.solve(b.data(), x.data(), 0);
     EXPECT_GT(st.reason, 0);
-    pc = rs.pc_description();
+    pc = rs.solver().pc_description();
     if (comm_rank() == 0) std::printf("[ overlap  ] %d ranks, %s: %d iterations\n", comm_size(), pc.c_str(), int(st.iterations));
     return x;
   };
@@ -495,14 +490,13 @@ TEST(ResistanceSystem, IncompleteFactorisationBreakdownFallsBackToTheShiftedMatr
   std::vector<PetscInt> others;
   for (PetscInt j = 0; j < 5; ++j)
     if (j < lo || j >= hi) others.push_back(j);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_rtol(1e-12);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-12));
   std::vector<double> b(6 * static_cast<std::size_t>(hi - lo)), x(b.size()), r(b.size());
   for (std::size_t k = 0; k < b.size(); ++k) b[k] = std::cos(0.37 * static_cast<double>(6 * lo + k));
   // Twice: the second set_structure (same pattern, as at a rebuild) retries the configured PC.
   for (int round = 1; round <= 2; ++round) {
     rs.set_structure(hi - lo, lo, cols, others);
-    rs.clear_warm_starts();  // as after a rebuild: else the first round's answer is the guess
+    rs.solver().clear_warm_starts();  // as after a rebuild: else the first round's answer is the guess
     rs.begin_assembly();
     for (PetscInt i = lo; i < hi; ++i)
       for (PetscInt j = 0; j < 5; ++j) {
@@ -516,17 +510,66 @@ TEST(ResistanceSystem, IncompleteFactorisationBreakdownFallsBackToTheShiftedMatr
     rs.multiply(x.data(), r.data());
     EXPECT_GT(st.reason, 0);
     EXPECT_LT(testing::global_relative_difference(r, b), 1e-10);
-    EXPECT_EQ(rs.preconditioner_fallbacks(), round);  // broke down again after the retry
+    EXPECT_EQ(rs.solver().preconditioner_fallbacks(), round);  // broke down again after the retry
     // Stage 1 kept the factorisation (only its matrix is shifted).
-    EXPECT_EQ(rs.pc_description().rfind(comm_size() == 1 ? "bjacobi (sub icc)" : "asm (sub icc)", 0), 0u)
-        << rs.pc_description();
+    EXPECT_EQ(rs.solver().pc_description().rfind(comm_size() == 1 ? "bjacobi (sub icc)" : "asm (sub icc)", 0), 0u)
+        << rs.solver().pc_description();
   }
 }
 
+// The parts on their own: what BlockMatrix::set_structure reports, and that MobilitySolver
+// refuses a matrix it was not told about. Two diagonal blocks per rank.
+std::vector<std::vector<PetscInt>> diagonal_pattern(PetscInt first, PetscInt n) {
+  std::vector<std::vector<PetscInt>> cols(static_cast<std::size_t>(n));
+  for (PetscInt r = 0; r < n; ++r) cols[r] = {first + r};
+  return cols;
+}
+
+TEST(BlockMatrix, StructureChangeSaysWhetherTheMatrixAndTheSizesChanged) {
+  BlockMatrix m(PETSC_COMM_WORLD);
+  const PetscInt first = 2 * comm_rank();
+  StructureChange c = m.set_structure(2, first, diagonal_pattern(first, 2));
+  EXPECT_TRUE(c.rebuilt);
+  EXPECT_TRUE(c.sizes_changed);
+  c = m.set_structure(2, first, diagonal_pattern(first, 2));
+  EXPECT_FALSE(c.rebuilt);
+  auto coupled = diagonal_pattern(first, 2);
+  coupled[0].push_back(first + 1);
+  coupled[1].push_back(first);
+  c = m.set_structure(2, first, coupled);
+  EXPECT_TRUE(c.rebuilt);
+  EXPECT_FALSE(c.sizes_changed);
+  EXPECT_EQ(m.structure_blocks(), 4u);
+  EXPECT_EQ(m.structure_slot(first + 1, first), 2u);
+  c = m.set_structure(3, 3 * comm_rank(), diagonal_pattern(3 * comm_rank(), 3));
+  EXPECT_TRUE(c.sizes_changed);
+  EXPECT_EQ(m.structure_builds(), 3);
+}
+
+TEST(MobilitySolver, SolvesOnlyAnAssemblyItWasToldAbout) {
+  BlockMatrix m(PETSC_COMM_WORLD);
+  MobilitySolver solver(m, jamflow::testing_support::reference_solver_options(1e-12));
+  const PetscInt first = 2 * comm_rank();
+  solver.set_structure(m.set_structure(2, first, diagonal_pattern(first, 2)));
+  Block6 twice{};
+  for (int k = 0; k < 6; ++k) twice[k * 7] = 2.0;  // R = 2 I
+  m.begin_assembly();
+  for (PetscInt r = first; r < first + 2; ++r) m.add_block(r, r, twice);
+  m.end_assembly();
+  std::vector<double> b(12), x(12);
+  for (std::size_t k = 0; k < b.size(); ++k) b[k] = 1.0 + static_cast<double>(k);
+  EXPECT_THROW(solver.solve(b.data(), x.data(), 0), std::logic_error);
+  solver.matrix_assembled();
+  solver.solve(b.data(), x.data(), 0);
+  for (std::size_t k = 0; k < b.size(); ++k) EXPECT_NEAR(x[k], 0.5 * b[k], 1e-12 * b[k]);
+}
+
 TEST(ResistanceSystem, BadInputIsRejected) {
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  EXPECT_THROW(rs.set_rtol(0.0), std::invalid_argument);
-  EXPECT_THROW(rs.set_max_iterations(0), std::invalid_argument);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
+  auto bad_rtol = jamflow::testing_support::reference_solver_options(0.0), bad_max_it = jamflow::testing_support::reference_solver_options();
+  bad_max_it.max_iterations = 0;
+  EXPECT_THROW(ResistanceSystem(PETSC_COMM_WORLD, "", bad_rtol), std::invalid_argument);
+  EXPECT_THROW(ResistanceSystem(PETSC_COMM_WORLD, "", bad_max_it), std::invalid_argument);
   EXPECT_THROW(rs.begin_assembly(), std::logic_error);
   // Missing diagonal.
   auto [lo, hi] = owned_range(10, comm_rank(), comm_size());

@@ -12,6 +12,7 @@
 
 #include "jamflow/hydro/solution_history.hpp"
 #include "synthetic_system.hpp"
+#include "support/reference_solver_options.hpp"
 
 namespace jamflow::hydro {
 namespace {
@@ -112,8 +113,7 @@ TEST(SolveSemidefinite, DropsADependentDirection) {
 
 TEST(SolutionHistory, ReproducesACombinationOfStoredSolutions) {
   const auto sys = make_synthetic(80, 1.0, 2, 8);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_rtol(1e-13);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-13));
   assemble(rs, sys, PETSC_COMM_WORLD);
   const auto b1 = local_wave(rs, 0.37, 0.0), b2 = local_wave(rs, 0.11, 1.0);
   Vec x1 = tight_solution(rs, b1, 0), x2 = tight_solution(rs, b2, 1);
@@ -140,8 +140,7 @@ TEST(SolutionHistory, ReproducesACombinationOfStoredSolutions) {
 
 TEST(SolutionHistory, GuessBeatsEveryStoredVectorAndZeroInTheEnergyNorm) {
   const auto sys = make_synthetic(120, 1.0, 2, 12);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_rtol(1e-13);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-13));
   assemble(rs, sys, PETSC_COMM_WORLD);
   std::vector<Vec> stored;
   std::vector<std::vector<double>> rhs;
@@ -173,8 +172,7 @@ TEST(SolutionHistory, UsesTheCurrentMatrixAfterAReassembly) {
   // After new values, b = R_new x1 must give x1 back: with stale products R_old x_i it would not.
   const auto soft = make_synthetic(60, 1.0, 2, 0);
   const auto stiff = make_synthetic(60, 1.0, 2, 30);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_rtol(1e-13);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-13));
   assemble(rs, soft, PETSC_COMM_WORLD);
   Vec x1 = tight_solution(rs, local_wave(rs, 0.3, 0.0), 0);
   Vec x2 = tight_solution(rs, local_wave(rs, 0.7, 0.2), 1);
@@ -195,7 +193,7 @@ TEST(SolutionHistory, UsesTheCurrentMatrixAfterAReassembly) {
 
 TEST(SolutionHistory, DepthOneIsThePreviousSolution) {
   const auto sys = make_synthetic(40, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
   Vec x1 = tight_solution(rs, local_wave(rs, 0.3, 0.0), 0), x2 = tight_solution(rs, local_wave(rs, 0.5, 0.0), 0);
   SolutionHistory h(1);
@@ -212,12 +210,10 @@ TEST(SolutionHistory, DepthOneIsThePreviousSolution) {
 TEST(ResistanceSystem, ProjectedGuessSolvesToTheSameTolerance) {
   // The full path: depth 3 gives the same solutions (to the tolerance) as depth 1.
   const auto sys = make_synthetic(150, 1.0, 2, 15);
-  ResistanceSystem plain(PETSC_COMM_WORLD), projected(PETSC_COMM_WORLD);
-  projected.set_guess_depth(3);
-  for (auto* rs : {&plain, &projected}) {
-    rs->set_rtol(1e-10);
-    assemble(*rs, sys, PETSC_COMM_WORLD);
-  }
+  auto depth3 = jamflow::testing_support::reference_solver_options(1e-10);
+  depth3.guess_depth = 3;
+  ResistanceSystem plain(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)), projected(PETSC_COMM_WORLD, "", depth3);
+  for (auto* rs : {&plain, &projected}) assemble(*rs, sys, PETSC_COMM_WORLD);
   int its_plain = 0, its_projected = 0;
   for (int k = 0; k < 6; ++k) {
     const auto b = local_wave(plain, 0.2, 0.1 * k);
@@ -232,8 +228,9 @@ TEST(ResistanceSystem, ProjectedGuessSolvesToTheSameTolerance) {
 
 TEST(ResistanceSystem, PreconditionerLagRefactorsEveryLagAssemblies) {
   const auto sys = make_synthetic(50, 1.0);
-  ResistanceSystem rs(PETSC_COMM_WORLD);
-  rs.set_preconditioner_lag(3);
+  auto lag3 = jamflow::testing_support::reference_solver_options();
+  lag3.pc_lag = 3;
+  ResistanceSystem rs(PETSC_COMM_WORLD, "", lag3);
   auto reused = [&rs]() {
     PetscBool flag = PETSC_FALSE;
     KSPGetReusePreconditioner(rs.ksp(), &flag);
@@ -248,17 +245,18 @@ TEST(ResistanceSystem, PreconditionerLagRefactorsEveryLagAssemblies) {
   }
   EXPECT_EQ(pattern, (std::vector<bool>{false, true, true, false, true, true}));
   // A forced reuse (the corrector) does not count; a structure call restarts the count.
-  rs.reuse_preconditioner(true);
+  rs.solver().reuse_preconditioner(true);
   assemble(rs, sys, PETSC_COMM_WORLD, false);
   EXPECT_TRUE(reused());
-  rs.reuse_preconditioner(false);
+  rs.solver().reuse_preconditioner(false);
   assemble(rs, sys, PETSC_COMM_WORLD, false);
   EXPECT_FALSE(reused());
   assemble(rs, sys, PETSC_COMM_WORLD, false);
   EXPECT_TRUE(reused());
   assemble(rs, sys, PETSC_COMM_WORLD, true);  // same structure, kept matrix: still refactors
   EXPECT_FALSE(reused());
-  EXPECT_THROW(rs.set_preconditioner_lag(0), std::invalid_argument);
+  lag3.pc_lag = 0;
+  EXPECT_THROW(ResistanceSystem(PETSC_COMM_WORLD, "", lag3), std::invalid_argument);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "physics_support.hpp"
+#include "support/reference_solver_options.hpp"
 
 namespace jamflow::physics_test {
 namespace {
@@ -38,10 +39,10 @@ TEST(ExactSymmetry, AssembledMatrixIsSymmetricBitwise) {
   m.contact.mu = 1.0;
   m.set_normal_stiffness(1e4);
   const DistributedSystem sys(compressed_configuration(500, 0.60, 1.0, 7), m);
-  hydro::ResistanceSystem R(MPI_COMM_WORLD);
+  hydro::ResistanceSystem R(MPI_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   sys.assemble(R);
-  EXPECT_TRUE(R.is_symmetric(0.0));
-  const auto t = R.gather_triplets(0);
+  EXPECT_TRUE(is_symmetric(R.blocks(), 0.0));
+  const auto t = gather_triplets(R.blocks(), 0);
   if (comm_rank() != 0) return;
   const auto n = static_cast<std::int64_t>(t.size);
   std::unordered_map<std::int64_t, double> entry;

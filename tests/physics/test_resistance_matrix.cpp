@@ -45,8 +45,8 @@ hydro::ResistanceSystem* DenseMatrix::matrix_ = nullptr;
 // Symmetric structure, and values symmetric to rounding (a few ulp). The bitwise check the
 // physics issue asks for is test_physics_exact_symmetry (LABELS long): it fails, see there.
 TEST_F(DenseMatrix, IsSymmetric) {
-  const auto t = matrix_->gather_triplets(0);
-  EXPECT_TRUE(matrix_->is_symmetric(1e-13));
+  const auto t = gather_triplets(matrix_->blocks(), 0);
+  EXPECT_TRUE(is_symmetric(matrix_->blocks(), 1e-13));
   if (comm_rank() != 0) return;
   const auto n = static_cast<std::int64_t>(t.size);
   std::unordered_map<std::int64_t, double> entry;
@@ -70,7 +70,7 @@ TEST_F(DenseMatrix, IsSymmetric) {
 // and every pair adds a positive semi-definite 12x12 block (method 2.4), so lambda_min >= 1 and
 // lambda_max <= the Gershgorin bound of the reference matrix.
 TEST_F(DenseMatrix, IsPositiveDefinite) {
-  const auto [lo, hi] = matrix_->eigenvalue_estimates();
+  const auto [lo, hi] = eigenvalue_estimates(matrix_->blocks());
   double gershgorin = 0.0;
   if (comm_rank() == 0) {
     const auto ref = reference_blocks(*config_, reference_pairs(*config_, system_->model), system_->model.drag);
@@ -88,7 +88,7 @@ TEST_F(DenseMatrix, IsPositiveDefinite) {
 }
 
 TEST_F(DenseMatrix, EqualsSerialBruteForceAssembly) {
-  const auto t = matrix_->gather_triplets(0);
+  const auto t = gather_triplets(matrix_->blocks(), 0);
   const auto& s = system_->store;
   std::vector<double> block_of(s.n_owned);
   for (std::size_t i = 0; i < s.n_owned; ++i) block_of[i] = static_cast<double>(system_->domain.block_index()[i]);

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "physics_support.hpp"
+#include "support/reference_solver_options.hpp"
 
 namespace jamflow::physics_test {
 namespace {
@@ -150,9 +151,8 @@ TEST_P(VelocityAndStress, AgreeWithSerialDenseSolve) {
   std::vector<double> rhs(6 * sys.store.n_owned);
   for (std::size_t k = 0; k < rhs.size(); ++k) rhs[k] = forces.flow[k] + forces.contact[k] + forces.repulsion[k];
 
-  hydro::ResistanceSystem R(MPI_COMM_WORLD);
+  hydro::ResistanceSystem R(MPI_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-13));
   sys.assemble(R);
-  R.set_rtol(1e-13);
   std::vector<double> x(rhs.size(), 0.0);
   R.solve(rhs.data(), x.data(), 0);
 

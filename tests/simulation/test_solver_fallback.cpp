@@ -15,6 +15,7 @@
 
 #include "jamflow/config/scene.hpp"
 #include "jamflow/simulation/run.hpp"
+#include "jamflow/simulation/solver_options.hpp"
 
 using namespace jamflow;
 
@@ -55,4 +56,21 @@ checkpoint_interval = 0
     EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 1);
     if (t.at("rebuilds").get<int>() > 1) { EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 2); }
   }
+}
+
+// One set of solver defaults (docs/solver.md, "Defaults"): a scene without a [solver] section
+// gives exactly hydro::SolverOptions{} (what scenes/default.toml ran with before the defaults
+// moved: rtol 1e-4, point-block Jacobi, pc_lag 2, guess_depth 3; seen with -ksp_view).
+TEST(SolverDefaults, TheSceneDefaultsAreTheHydroDefaults) {
+  const hydro::SolverOptions scene = simulation::solver_options(config::Scene{}.solver), hydro_defaults;
+  EXPECT_EQ(scene.rtol, hydro_defaults.rtol);
+  EXPECT_EQ(scene.max_iterations, hydro_defaults.max_iterations);
+  EXPECT_EQ(scene.guess_depth, hydro_defaults.guess_depth);
+  EXPECT_EQ(scene.pc_lag, hydro_defaults.pc_lag);
+  EXPECT_EQ(scene.preconditioner, hydro_defaults.preconditioner);
+  EXPECT_EQ(scene.overlap_width, hydro_defaults.overlap_width);
+  EXPECT_EQ(hydro_defaults.rtol, 1e-4);
+  EXPECT_EQ(hydro_defaults.pc_lag, 2);
+  EXPECT_EQ(hydro_defaults.guess_depth, 3);
+  EXPECT_EQ(hydro_defaults.preconditioner, hydro::PreconditionerKind::point_block_jacobi);
 }

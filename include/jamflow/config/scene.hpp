@@ -154,6 +154,8 @@ struct Scene {
     bool quiet = false;
     auto tie() const { return std::tie(wall_limit, quiet); }
   };
+  /// Defaults: hydro::SolverOptions, the one set (docs/solver.md, "Defaults"); these equal it
+  /// (tests/simulation/test_solver_fallback.cpp, SolverDefaults), since config may not use hydro.
   struct Solver {
     double ksp_rtol = 1e-4;          ///< docs/integrator.md, "Speed against error"
     int ksp_max_it = 10000;

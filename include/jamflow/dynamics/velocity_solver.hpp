@@ -16,7 +16,9 @@
 
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/hydro/assembly.hpp"
-#include "jamflow/hydro/resistance_system.hpp"
+#include "jamflow/hydro/block_matrix.hpp"
+#include "jamflow/hydro/mobility_solver.hpp"
+#include "jamflow/hydro/solver_options.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/stress/stress.hpp"
 
@@ -52,22 +54,11 @@ struct Motion {
   double shear_stress = 0.0;
 };
 
-/// The scene's [solver] choices that the velocity solve needs (docs/solver.md).
-struct SolverSettings {
-  double rtol = 1e-4;
-  int max_iterations = 10000;
-  int guess_depth = 1;         ///< recent solutions per slot in the initial-guess projection
-  int preconditioner_lag = 1;  ///< predictor assemblies served by one factorisation
-  /// Width (in a) of the layer of neighbouring ghosts that each rank adds to its block of the
-  /// preconditioner (additive Schwarz; docs/solver.md, "Overlap"); 0: block Jacobi.
-  double overlap_width = 0.0;
-  hydro::ResistanceSystem::Preconditioner preconditioner = hydro::ResistanceSystem::Preconditioner::block_icc;
-};
-
 class VelocitySolver {
  public:
-  /// PETSc options with `prefix` pass through (e.g. -jamflow_pc_type gamg).
-  VelocitySolver(MPI_Comm comm, const std::string& petsc_prefix, const SolverSettings& settings);
+  /// PETSc options with `prefix` pass through (e.g. -jamflow_pc_type gamg); `options`: the
+  /// mobility solve's (docs/solver.md, "Defaults").
+  VelocitySolver(MPI_Comm comm, const std::string& petsc_prefix, const hydro::SolverOptions& options);
 
   /// Declare the matrix structure for the current pair list (call after every rebuild).
   /// `renumbered`: the particles' block numbering changed (a rebuild), so earlier solutions
@@ -81,13 +72,14 @@ class VelocitySolver {
                const pairs::ContactBook& contacts, const pairs::InteractionModel& model, const ShearDrive& drive,
                double volume, stress::StressBreakdown* breakdown = nullptr);
 
-  hydro::ResistanceSystem& system() { return system_; }
+  /// The mobility solve (preconditioner reuse between the stages of a step, fallback count).
+  hydro::MobilitySolver& mobility() { return mobility_; }
 
  private:
   MPI_Comm comm_;
-  hydro::ResistanceSystem system_;
+  hydro::BlockMatrix matrix_;
+  hydro::MobilitySolver mobility_;
   hydro::ResistanceAssembler assembler_;
-  double overlap_width_ = 0.0;
 };
 
 }  // namespace jamflow::dynamics

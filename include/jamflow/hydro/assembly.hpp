@@ -23,15 +23,13 @@ std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& store,
 class ResistanceAssembler {
  public:
   /// `list` is the pair list the pair states will be evaluated from (same order).
-  void prepare(const ResistanceSystem& system, const ParticleStore& store, const std::vector<neighbour::Pair>& list,
+  void prepare(const BlockMatrix& matrix, const ParticleStore& store, const std::vector<neighbour::Pair>& list,
                const std::vector<char>& in_matrix, const std::vector<std::int64_t>& block_index);
-  /// fill() then submit().
-  void assemble(ResistanceSystem& system, const ParticleStore& store, const std::vector<pairs::PairState>& pairs,
-                double drag);
   /// The blocks of every owned row from the pair states, locally (no communication).
   void fill(const ParticleStore& store, const std::vector<pairs::PairState>& pairs, double drag);
-  /// Hand the filled values to the matrix (collective: ends the assembly).
-  void submit(ResistanceSystem& system) const;
+  /// Hand the filled values to the matrix (collective: ends the assembly; a MobilitySolver on
+  /// it then needs matrix_assembled()).
+  void submit(BlockMatrix& matrix) const;
 
  private:
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -40,7 +38,8 @@ class ResistanceAssembler {
   std::vector<double> values_;
 };
 
-/// One-off assembly (tests, benchmarks): prepare + assemble for the pairs given.
+/// One-off assembly (tests, benchmarks): prepare, fill and submit for the pairs given, after
+/// system.set_structure().
 void assemble_resistance(ResistanceSystem& system, const ParticleStore& store,
                          const std::vector<pairs::PairState>& pairs, const std::vector<std::int64_t>& block_index,
                          double drag);

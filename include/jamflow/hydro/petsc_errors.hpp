@@ -5,10 +5,17 @@
 // module's exceptions then carry. Bad options are found before a run starts.
 #include <mpi.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace jamflow::hydro {
+
+/// Thrown when a PETSc call fails (message names the call and PETSc's error text).
+class PetscCallError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Replaces PETSc's error handler by one that records the innermost message of each error
 /// (see take_petsc_error_message); with `print_trace` (`jamflow run --verbose`) PETSc's
