@@ -29,6 +29,19 @@ std::vector<Vec3> surface_velocities(const std::vector<pairs::PairState>& p, con
   return v;
 }
 
+/// The corrector solves with the predictor's preconditioner (docs/solver.md,
+/// "Preconditioner lag"), also when the solve throws.
+class PredictorPreconditioner {
+ public:
+  explicit PredictorPreconditioner(hydro::MobilitySolver& solver) : solver_(solver) { solver_.reuse_preconditioner(true); }
+  ~PredictorPreconditioner() { solver_.reuse_preconditioner(false); }
+  PredictorPreconditioner(const PredictorPreconditioner&) = delete;
+  PredictorPreconditioner& operator=(const PredictorPreconditioner&) = delete;
+
+ private:
+  hydro::MobilitySolver& solver_;
+};
+
 }  // namespace
 
 Integrator::Integrator(Domain& d, VelocitySolver& s, pairs::InteractionModel& m, StepSettings st)
@@ -142,126 +155,178 @@ StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const
 
 StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double max_d_strain,
                             stress::StressBreakdown* breakdown) {
+  // docs/architecture.md, "The time step": the numbers are its steps.
   StepReport rep;
-  ParticleStore& s = st.particles;
-  const double volume = st.le.box().volume();
-  double tp = MPI_Wtime();
+  const double theta = implicit_share(st);
+  std::vector<pairs::PairState> p0 = start_pairs(st, theta, rep);  // 1
+  const Motion m0 = velocities(st, p0, drive, breakdown, rep);     // 2-5
+  rep.rate_start = m0.rate;
+  rep.shear_stress_start = m0.shear_stress;
+  const StepStart start = remember_start(st, std::move(p0), m0, theta);
+  const StepSize size = step_size(st, start, m0, max_d_strain, rep);  // 6
+  StageMove taken = predict(st, start, m0, size.dt, rep);             // 7
+  if (settings_.method == config::IntegratorMethod::heun) {
+    const Motion m1 = predicted_velocities(st, taken, theta, drive, rep);  // 8
+    taken = correct(st, start, taken, m0, m1, size.dt, rep);               // 9
+    control_error(st, m0, m1, size);                                       // 10
+  }
+  account_step(st, start, taken, size.dt, rep);
+  end_step(st, std::move(taken), rep);  // 11
+  return rep;
+}
+
+std::vector<pairs::PairState> Integrator::start_pairs(const SimulationState& st, double theta, StepReport& rep) {
+  const double tp = MPI_Wtime();
   // The corrector's final pair states of the previous step describe this configuration,
   // unless a rebuild (new list) or an outside change happened since.
   // (Contact blocks depend on kn through the dashpot, so a stiffness change invalidates.)
   const bool cache_ok = cached_valid_ && cached_kn_ == model_.contact.kn;
   auto p0 = cache_ok ? std::move(cached_pairs_) : pair_states(st);
-  const double theta = implicit_share(st);
   pairs::add_implicit_spring_share(p0, model_, theta);
   cached_valid_ = false;
   rep.seconds_pairs += MPI_Wtime() - tp;
-  const Motion m0 = solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
-  check_finite(domain_.comm(), m0, s.n_owned);
-  rep.rate_start = m0.rate;
-  rep.shear_stress_start = m0.shear_stress;
-  rep.cg_iterations += m0.cg_iterations;
-  rep.seconds_assembly += m0.seconds_assembly;
-  rep.seconds_local += m0.seconds_local;
-  rep.seconds_solve += m0.seconds_solve;
-  rep.seconds_stress += m0.seconds_stress;
-  const std::vector<Vec3> vs0 = surface_velocities(p0, s, m0);
-  const StepSize size = choose_dt(st, m0, p0, vs0, max_d_strain);
-  const double dt = size.dt;
-  rep.dt = dt;
+  return p0;
+}
+
+Motion Integrator::velocities(const SimulationState& st, const std::vector<pairs::PairState>& p,
+                              const ShearDrive& drive, stress::StressBreakdown* breakdown, StepReport& rep) {
+  const Motion m = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+  check_finite(domain_.comm(), m, st.particles.n_owned);
+  rep.cg_iterations += m.cg_iterations;
+  rep.seconds_assembly += m.seconds_assembly;
+  rep.seconds_local += m.seconds_local;
+  rep.seconds_solve += m.seconds_solve;
+  rep.seconds_stress += m.seconds_stress;
+  return m;
+}
+
+Integrator::StepStart Integrator::remember_start(const SimulationState& st, std::vector<pairs::PairState> p0,
+                                                 const Motion& m0, double theta) const {
+  const ParticleStore& s = st.particles;
+  StepStart start;
+  start.surface_velocity = surface_velocities(p0, s, m0);
+  start.normals.resize(p0.size());
+  for (std::size_t k = 0; k < p0.size(); ++k) start.normals[k] = p0[k].n;
+  start.x.assign(s.position.begin(), s.position.begin() + static_cast<std::ptrdiff_t>(s.n_owned));
+  start.strain = st.le.strain();
+  start.contacts = st.contacts;
+  start.theta = theta;
+  start.pairs = std::move(p0);
+  return start;
+}
+
+StepSize Integrator::step_size(const SimulationState& st, const StepStart& start, const Motion& m0,
+                               double max_d_strain, StepReport& rep) const {
+  const StepSize size = choose_dt(st, m0, start.pairs, start.surface_velocity, max_d_strain);
+  rep.dt = size.dt;
   rep.limit = size.limit;
   rep.clipped = size.clipped;
+  return size;
+}
 
-  std::vector<Vec3> n0(p0.size());
-  for (std::size_t k = 0; k < p0.size(); ++k) n0[k] = p0[k].n;
-  const std::vector<Vec3> x0(s.position.begin(), s.position.begin() + static_cast<std::ptrdiff_t>(s.n_owned));
-  const double strain0 = st.le.strain();
-  const pairs::ContactBook c0 = st.contacts;
-
-  // Predictor (or the Euler step): X' = X + U(X) dt.
-  std::vector<Vec3> d0(s.n_owned);
+void Integrator::move_to(SimulationState& st, const StepStart& start, const StageMove& move, StepReport& rep) {
+  ParticleStore& s = st.particles;
   for (std::size_t i = 0; i < s.n_owned; ++i) {
-    d0[i] = displacement(m0.u[i], m0.rate, x0[i].y, dt);
-    s.position[i] = x0[i] + d0[i];
+    s.position[i] = start.x[i] + move.displacement[i];
     st.le.wrap(s.position[i]);
   }
-  st.le.set_strain(strain0 + m0.rate * dt);
-  tp = MPI_Wtime();
+  st.le.set_strain(start.strain + move.d_strain);
+  const double tp = MPI_Wtime();
   domain_.forward(s.position);
   rep.seconds_halo += MPI_Wtime() - tp;
-  tp = MPI_Wtime();
-  auto p1 = pair_states(st);
-  pairs::update_contacts(p1, s, n0, vs0, dt, c0, st.contacts, model_);
-  rep.seconds_pairs += MPI_Wtime() - tp;
-  // The cached corrector states stay without the implicit share: the next step's theta differs.
-  std::vector<pairs::PairState> p1_solve;
-  const std::vector<pairs::PairState>* p1_for_solve = &p1;
-  if (theta > 0.0) {
-    p1_solve = p1;
-    pairs::add_implicit_spring_share(p1_solve, model_, theta);
-    p1_for_solve = &p1_solve;
-  }
-  double d_strain = m0.rate * dt;
-  std::vector<Vec3> step_displacement = d0;
-  const std::vector<pairs::PairState>* final_pairs = &p1;
-  std::vector<pairs::PairState> p2;
+}
 
-  if (settings_.method == config::IntegratorMethod::heun) {
-    solver_.mobility().reuse_preconditioner(true);
-    const Motion m1 = solver_.solve(domain_, s, *p1_for_solve, st.contacts, model_, drive, volume, nullptr);
-    solver_.mobility().reuse_preconditioner(false);
-    check_finite(domain_.comm(), m1, s.n_owned);
-    rep.cg_iterations += m1.cg_iterations;
-    rep.seconds_assembly += m1.seconds_assembly;
-    rep.seconds_local += m1.seconds_local;
-    rep.seconds_solve += m1.seconds_solve;
-    rep.seconds_stress += m1.seconds_stress;
-    const std::vector<Vec3> vs1 = surface_velocities(p1, s, m1);
-    if (settings_.error_tol > 0.0) {  // off: no estimate, no reduction
-      const double error = local_error(st, m0, m1, dt);
-      // Elementary controller for a second-order pair (Hairer, Norsett & Wanner I, II.4):
-      // dt_next = dt * 0.9 sqrt(tol / err), at least 0.2 dt and at most twice the step the
-      // rules chose before an output time shortened it (err ~ dt^2 makes the prediction
-      // of a shortened step as good as any; growth from it is not limited by its length).
-      const double factor = error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / error) : 2.0;
-      st.dt_error_cap = std::clamp(dt * factor, 0.2 * dt, 2.0 * size.unclipped);
-    }
-    // Corrector: X = X0 + (D0 + D1)/2 with the affine velocity of D1 taken at the
-    // unwrapped predicted height, so that wrapping between the stages cannot enter.
-    for (std::size_t i = 0; i < s.n_owned; ++i) {
-      const Vec3 d1 = displacement(m1.u[i], m1.rate, x0[i].y + d0[i].y, dt);
-      step_displacement[i] = 0.5 * (d0[i] + d1);
-      s.position[i] = x0[i] + step_displacement[i];
-      st.le.wrap(s.position[i]);
-    }
-    d_strain = 0.5 * (m0.rate + m1.rate) * dt;
-    st.le.set_strain(strain0 + d_strain);
-    tp = MPI_Wtime();
-    domain_.forward(s.position);
-    rep.seconds_halo += MPI_Wtime() - tp;
-    tp = MPI_Wtime();
-    p2 = pair_states(st);
-    final_pairs = &p2;
-    std::vector<Vec3> vs_avg(p2.size());
-    for (std::size_t k = 0; k < p2.size(); ++k) vs_avg[k] = 0.5 * (vs0[k] + vs1[k]);
-    pairs::update_contacts(p2, s, n0, vs_avg, dt, c0, st.contacts, model_);
-    rep.seconds_pairs += MPI_Wtime() - tp;
+std::vector<pairs::PairState> Integrator::moved_pairs(SimulationState& st, const StepStart& start,
+                                                      const std::vector<Vec3>& surface_velocity, double dt,
+                                                      StepReport& rep) const {
+  // Contact stretches are integrated from the start of the step with the stage's surface
+  // velocity (docs/integrator.md).
+  const double tp = MPI_Wtime();
+  auto p = pair_states(st);
+  pairs::update_contacts(p, st.particles, start.normals, surface_velocity, dt, start.contacts, st.contacts, model_);
+  rep.seconds_pairs += MPI_Wtime() - tp;
+  return p;
+}
+
+Integrator::StageMove Integrator::predict(SimulationState& st, const StepStart& start, const Motion& m0, double dt,
+                                          StepReport& rep) {
+  // Predictor (or the Euler step): X' = X + U(X) dt.
+  StageMove p;
+  p.displacement.resize(st.particles.n_owned);
+  for (std::size_t i = 0; i < st.particles.n_owned; ++i)
+    p.displacement[i] = displacement(m0.u[i], m0.rate, start.x[i].y, dt);
+  p.d_strain = m0.rate * dt;
+  move_to(st, start, p, rep);
+  p.pairs = moved_pairs(st, start, start.surface_velocity, dt, rep);
+  return p;
+}
+
+Motion Integrator::predicted_velocities(const SimulationState& st, const StageMove& predicted, double theta,
+                                        const ShearDrive& drive, StepReport& rep) {
+  // The pair states stay without the implicit share (the next step's theta differs, and the
+  // corrector's are cached); the solve sees a copy with it.
+  std::vector<pairs::PairState> shared;
+  const std::vector<pairs::PairState>* p = &predicted.pairs;
+  if (theta > 0.0) {
+    shared = predicted.pairs;
+    pairs::add_implicit_spring_share(shared, model_, theta);
+    p = &shared;
   }
-  rep.d_strain = d_strain;
+  const PredictorPreconditioner reuse(solver_.mobility());
+  return velocities(st, *p, drive, nullptr, rep);
+}
+
+Integrator::StageMove Integrator::correct(SimulationState& st, const StepStart& start, const StageMove& predicted,
+                                          const Motion& m0, const Motion& m1, double dt, StepReport& rep) {
+  // Corrector: X = X0 + (D0 + D1)/2 with the affine velocity of D1 taken at the unwrapped
+  // predicted height, so that wrapping between the stages cannot enter.
+  const std::vector<Vec3> vs1 = surface_velocities(predicted.pairs, st.particles, m1);
+  StageMove c;
+  c.displacement.resize(st.particles.n_owned);
+  for (std::size_t i = 0; i < st.particles.n_owned; ++i) {
+    const Vec3 d1 = displacement(m1.u[i], m1.rate, start.x[i].y + predicted.displacement[i].y, dt);
+    c.displacement[i] = 0.5 * (predicted.displacement[i] + d1);
+  }
+  c.d_strain = 0.5 * (m0.rate + m1.rate) * dt;
+  move_to(st, start, c, rep);
+  std::vector<Vec3> vs_avg(vs1.size());
+  for (std::size_t k = 0; k < vs1.size(); ++k) vs_avg[k] = 0.5 * (start.surface_velocity[k] + vs1[k]);
+  c.pairs = moved_pairs(st, start, vs_avg, dt, rep);
+  return c;
+}
+
+void Integrator::control_error(SimulationState& st, const Motion& m0, const Motion& m1, const StepSize& size) const {
+  if (!(settings_.error_tol > 0.0)) return;  // off: no estimate, no reduction
+  const double dt = size.dt;
+  const double error = local_error(st, m0, m1, dt);
+  // Elementary controller for a second-order pair (Hairer, Norsett & Wanner I, II.4):
+  // dt_next = dt * 0.9 sqrt(tol / err), at least 0.2 dt and at most twice the step the
+  // rules chose before an output time shortened it (err ~ dt^2 makes the prediction
+  // of a shortened step as good as any; growth from it is not limited by its length).
+  const double factor = error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / error) : 2.0;
+  st.dt_error_cap = std::clamp(dt * factor, 0.2 * dt, 2.0 * size.unclipped);
+}
+
+void Integrator::account_step(SimulationState& st, const StepStart& start, const StageMove& taken, double dt,
+                              StepReport& rep) {
+  rep.d_strain = taken.d_strain;
   st.time += dt;
   ++st.step;
-
   // Non-affine displacement since the list build bounds how far pairs moved.
   auto& tracker = domain_.tracker();
-  for (std::size_t i = 0; i < s.n_owned; ++i) {
-    const Vec3 nonaffine = step_displacement[i] - Vec3{d_strain * x0[i].y, 0.0, 0.0};
+  for (std::size_t i = 0; i < st.particles.n_owned; ++i) {
+    const Vec3 nonaffine = taken.displacement[i] - Vec3{taken.d_strain * start.x[i].y, 0.0, 0.0};
     tracker.add(i, nonaffine);
     structure_tracker_.add(i, nonaffine);
   }
-  tracker.add_strain(d_strain);
-  structure_tracker_.add_strain(d_strain);
-  rep.max_overlap = check_overlaps(*final_pairs);
+  tracker.add_strain(taken.d_strain);
+  structure_tracker_.add_strain(taken.d_strain);
+  rep.max_overlap = check_overlaps(taken.pairs);
   rep.seconds_local += rep.seconds_pairs;
-  const bool rebalance = rebalance_due(rep.seconds_local, s.n_owned);
+}
+
+void Integrator::end_step(SimulationState& st, StageMove&& taken, StepReport& rep) {
+  const bool rebalance = rebalance_due(rep.seconds_local, st.particles.n_owned);
   if (rebalance || domain_.needs_rebuild()) {
     const double tr = MPI_Wtime();
     const RebuildReport rr = rebuild(st, rebalance ? Repartition::always : Repartition::on_imbalance);
@@ -270,20 +335,19 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     rep.seconds_rebuild = MPI_Wtime() - tr;
     rep.seconds_halo += rr.seconds_halo;
     rep.seconds_neighbour += rr.seconds_neighbour;
-  } else {
-    if (structure_exhausted()) {
-      const double tr = MPI_Wtime();
-      draw_structure(st, false);  // the pair states stay valid: same list, same numbering
-      rep.restructured = true;
-      rep.seconds_rebuild = MPI_Wtime() - tr;
-    }
-    if (settings_.method == config::IntegratorMethod::heun) {
-      cached_pairs_ = std::move(p2);
-      cached_valid_ = true;
-      cached_kn_ = model_.contact.kn;
-    }
+    return;
   }
-  return rep;
+  if (structure_exhausted()) {
+    const double tr = MPI_Wtime();
+    draw_structure(st, false);  // the pair states stay valid: same list, same numbering
+    rep.restructured = true;
+    rep.seconds_rebuild = MPI_Wtime() - tr;
+  }
+  if (settings_.method == config::IntegratorMethod::heun) {  // the corrector's states describe the new X
+    cached_pairs_ = std::move(taken.pairs);
+    cached_valid_ = true;
+    cached_kn_ = model_.contact.kn;
+  }
 }
 
 double Integrator::local_error(const SimulationState& st, const Motion& m0, const Motion& m1, double dt) const {

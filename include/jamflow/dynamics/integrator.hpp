@@ -127,6 +127,56 @@ class Integrator {
   /// theta of the implicit contact springs for the next step (0: explicit), from checkpointed state.
   double implicit_share(const SimulationState& state) const;
   std::optional<parallel::TimeBalancer> balancer_;
+
+  /// What the stages of one step share: the start configuration X0 and its contacts.
+  struct StepStart {
+    std::vector<pairs::PairState> pairs;  ///< at X0, with the implicit share theta
+    double theta = 0.0;                   ///< implicit spring share of this step (0: explicit)
+    std::vector<Vec3> x;                  ///< owned positions
+    std::vector<Vec3> normals;            ///< pair normals
+    std::vector<Vec3> surface_velocity;   ///< contact sliding velocities of the first stage
+    double strain = 0.0;
+    pairs::ContactBook contacts;
+  };
+  /// Where a stage (predictor or corrector) moved the configuration.
+  struct StageMove {
+    std::vector<Vec3> displacement;       ///< owned particles, affine part included
+    double d_strain = 0.0;
+    std::vector<pairs::PairState> pairs;  ///< at the moved configuration (no implicit share)
+  };
+
+  // The stages of step(), in the order of docs/architecture.md, "The time step".
+  /// 1. Pair states at X (the previous corrector's when still valid), implicit share added.
+  std::vector<pairs::PairState> start_pairs(const SimulationState& state, double theta, StepReport& rep);
+  /// 2-5. Assemble, right-hand sides, solve, stress control; collective NaN check.
+  Motion velocities(const SimulationState& state, const std::vector<pairs::PairState>& p, const ShearDrive& drive,
+                    stress::StressBreakdown* breakdown, StepReport& rep);
+  StepStart remember_start(const SimulationState& state, std::vector<pairs::PairState> p0, const Motion& m0,
+                           double theta) const;
+  /// 6. dt from the rules (docs/integrator.md, "The step rule"), recorded in the report.
+  StepSize step_size(const SimulationState& state, const StepStart& start, const Motion& m0, double max_d_strain,
+                     StepReport& rep) const;
+  /// 7. Predictor X' = X + (u + rate y e_x) dt, strain, ghosts, pair states, contacts.
+  StageMove predict(SimulationState& state, const StepStart& start, const Motion& m0, double dt, StepReport& rep);
+  /// 8. Steps 2-5 at X', with the predictor's preconditioner reused.
+  Motion predicted_velocities(const SimulationState& state, const StageMove& predicted, double theta,
+                              const ShearDrive& drive, StepReport& rep);
+  /// 9. Corrector X = X0 + (D' + D'')/2, strain by the mean rate, contacts re-integrated.
+  StageMove correct(SimulationState& state, const StepStart& start, const StageMove& predicted, const Motion& m0,
+                    const Motion& m1, double dt, StepReport& rep);
+  /// 10. Error estimate: the cap of the next step's dt (off when error_tol is 0).
+  void control_error(SimulationState& state, const Motion& m0, const Motion& m1, const StepSize& size) const;
+  /// Time, step count, displacement trackers and the overlap check of the step taken.
+  void account_step(SimulationState& state, const StepStart& start, const StageMove& taken, double dt,
+                    StepReport& rep);
+  /// 11. Rebuild (or repartition) if due, else restructure if due; keep the final pair states.
+  void end_step(SimulationState& state, StageMove&& taken, StepReport& rep);
+  /// New positions of the owned particles: x0 + displacement, wrapped; strain; then the ghosts.
+  void move_to(SimulationState& state, const StepStart& start, const StageMove& move, StepReport& rep);
+  /// Pair states at the moved configuration; contacts advanced from the start's.
+  std::vector<pairs::PairState> moved_pairs(SimulationState& state, const StepStart& start,
+                                            const std::vector<Vec3>& surface_velocity, double dt,
+                                            StepReport& rep) const;
   neighbour::DisplacementTracker structure_tracker_;  ///< motion since the matrix structure was drawn
   double structure_range_ = 0.0;  ///< largest lubrication range (global)
 
