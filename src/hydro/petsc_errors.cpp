@@ -25,8 +25,9 @@ PetscErrorCode record(MPI_Comm comm, int line, const char* function, const char*
   return code;
 }
 
-/// A matrix, KSP and PC of the engine's default types (ResistanceSystem: BAIJ, CG, block
-/// Jacobi), each set from the options database, so that the options land where they will.
+/// A matrix, KSP and PC of the engine's types (BlockMatrix: BAIJ; MobilitySolver: CG; block
+/// Jacobi, the block_icc kind), each set from the options database, so that the options land
+/// where they will.
 PetscErrorCode configure_like_the_engine(MPI_Comm comm, const char* prefix, Mat* mat, KSP* ksp) {
   PetscFunctionBeginUser;
   PetscCall(MatCreate(comm, mat));
