@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 import numpy as np  # noqa: E402
 
-STRING_COLUMNS = {"state", "run_dir", "source", "class"}
+STRING_COLUMNS = {"state", "run_dir", "source", "class", "end_reason", "version"}
 
 
 def fail(message):
@@ -101,11 +101,11 @@ def by_rate(data):
         yield phi, fa, select(rows, np.argsort(rows["shear_rate"]))
 
 
-def save(fig, path):
+def save(fig, path, dpi=120):
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     print(f"wrote {path}")
 

@@ -12,6 +12,39 @@ import numpy as np
 
 import jamflow_plotlib as jp
 
+NEED = ("phi", "F_A", "stress", "eta_r", "eta_hydro", "eta_contact", "eta_repulsion", "eta_attraction", "state")
+
+
+def curve(table, phi, fa):
+    """The flowing rows at (phi, F_A), sorted by stress."""
+    rows = jp.select(table, (table["state"] == "flowing") & jp.near(table["phi"], phi) & jp.near(table["F_A"], fa))
+    return jp.select(rows, np.argsort(rows["stress"]))
+
+
+def fitted_yield_stress(fit, phi, fa):
+    """sigma_hat_y of the Herschel-Bulkley fit at (phi, F_A) in a fit.json, or None."""
+    for hb in fit.get("herschel_bulkley", []):
+        if abs(hb["phi"] - phi) < 1e-9 and abs(hb["F_A"] - fa) < 1e-9:
+            return hb["sigma_y"]["value"]
+    return None
+
+
+def draw(ax, rows, sigma_y=None):
+    """Total eta_r and its contributions vs sigma_hat for one curve (`rows` sorted by stress); a dashed
+    vertical line at sigma_y if given."""
+    s = jp.scaled_stress(rows["stress"], rows["F_A"])
+    series = [("total", rows["eta_r"]), ("hydrodynamic", rows["eta_hydro"]), ("contact", rows["eta_contact"]),
+              ("conservative (R+A)", rows["eta_repulsion"] + rows["eta_attraction"])]
+    for (label, values), marker in zip(series, "osd^"):
+        keep = values > 0
+        ax.plot(s[keep], values[keep], marker + "-", ms=4, lw=0.8, label=label)
+    if sigma_y is not None:
+        ax.axvline(sigma_y, ls="--", color="k", lw=1, label=r"$\hat\sigma_y$ (HB fit)")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$\hat\sigma$")
+    ax.set_ylabel(r"$\eta_r$ and contributions")
+
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -21,29 +54,11 @@ def main():
     parser.add_argument("--FA", type=float, required=True, help="attraction F_A")
     parser.add_argument("--out", required=True, help="output PNG")
     args = parser.parse_args()
-    need = ("phi", "F_A", "stress", "eta_r", "eta_hydro", "eta_contact", "eta_repulsion", "eta_attraction", "state")
-    table = jp.read_csv(args.table, required=need)
-    rows = jp.select(table, (table["state"] == "flowing") & jp.near(table["phi"], args.phi)
-                     & jp.near(table["F_A"], args.FA))
+    rows = curve(jp.read_csv(args.table, required=NEED), args.phi, args.FA)
     if len(rows["phi"]) == 0:
         jp.fail(f"no flowing rows at phi = {args.phi}, F_A = {args.FA}")
-    order = np.argsort(rows["stress"])
-    s = jp.scaled_stress(rows["stress"], rows["F_A"])[order]
     fig, ax = jp.new_figure()
-    series = [("total", rows["eta_r"]), ("hydrodynamic", rows["eta_hydro"]), ("contact", rows["eta_contact"]),
-              ("conservative (R+A)", rows["eta_repulsion"] + rows["eta_attraction"])]
-    for (label, values), marker in zip(series, "osd^"):
-        v = values[order]
-        keep = v > 0
-        ax.plot(s[keep], v[keep], marker + "-", ms=4, lw=0.8, label=label)
-    if args.fit:
-        for hb in jp.read_json(args.fit).get("herschel_bulkley", []):
-            if abs(hb["phi"] - args.phi) < 1e-9 and abs(hb["F_A"] - args.FA) < 1e-9:
-                ax.axvline(hb["sigma_y"]["value"], ls="--", color="k", lw=1, label=r"$\hat\sigma_y$")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\hat\sigma$")
-    ax.set_ylabel(r"$\eta_r$ and contributions")
+    draw(ax, rows, fitted_yield_stress(jp.read_json(args.fit), args.phi, args.FA) if args.fit else None)
     ax.set_title(f"Viscosity contributions, $\\phi$={args.phi:g}, $F_A$={args.FA:g}", fontsize=10)
     ax.legend(fontsize=7)
     jp.save(fig, args.out)

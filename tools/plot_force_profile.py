@@ -14,14 +14,10 @@ import numpy as np
 import jamflow_plotlib as jp
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--csv", nargs="+", required=True, help="force-profile CSV files (h,F_R,F_A,F_total)")
-    parser.add_argument("--out", required=True, help="output PNG")
-    args = parser.parse_args()
-    fig, ax = jp.new_figure()
+def draw(ax, paths):
+    """Total force, |F_A(h)| and F_R(h) of each force-profile CSV; returns the F_A labels."""
     labels = []
-    for path, colour in zip(args.csv, ["k", "tab:red", "tab:green", "tab:purple"]):
+    for path, colour in zip(paths, ["k", "tab:red", "tab:green", "tab:purple"]):
         d = jp.read_csv(path, required=("h", "F_R", "F_A", "F_total"))
         order = np.argsort(d["h"])
         h = d["h"][order]
@@ -34,6 +30,16 @@ def main():
     ax.axhline(0.0, color="tab:blue", lw=0.8)
     ax.set_xlabel(r"surface separation $h/a$")
     ax.set_ylabel(r"$F/F_0$")
+    return labels
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--csv", nargs="+", required=True, help="force-profile CSV files (h,F_R,F_A,F_total)")
+    parser.add_argument("--out", required=True, help="output PNG")
+    args = parser.parse_args()
+    fig, ax = jp.new_figure()
+    labels = draw(ax, args.csv)
     ax.set_title("Conservative force profile, $F_A$ = " + ", ".join(labels), fontsize=10)
     ax.legend(fontsize=7)
     jp.save(fig, args.out)

@@ -20,23 +20,19 @@ def law_curve(law, phi):
     return np.array(law["phi"]), np.array(law["values"])
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--fit", required=True, help="fit.json")
-    parser.add_argument("--FA", type=float, required=True, help="attraction F_A")
-    parser.add_argument("--out", required=True, help="output PNG")
-    args = parser.parse_args()
-    fit = jp.read_json(args.fit)
-    hb = sorted((h for h in fit.get("herschel_bulkley", []) if abs(h["F_A"] - args.FA) < 1e-9),
-                key=lambda h: h["phi"])
-    if not hb:
-        jp.fail(f"fit.json has no Herschel-Bulkley fits at F_A = {args.FA}")
-    laws = [d for d in fit.get("phi_dependence", []) if abs(d["F_A"] - args.FA) < 1e-9]
+def fits_at(fit, fa):
+    """(Herschel-Bulkley fits at F_A sorted by phi, phi laws at F_A) of a fit.json."""
+    hb = sorted((h for h in fit.get("herschel_bulkley", []) if abs(h["F_A"] - fa) < 1e-9), key=lambda h: h["phi"])
+    laws = [d for d in fit.get("phi_dependence", []) if abs(d["F_A"] - fa) < 1e-9]
+    return hb, laws
+
+
+def draw(axes, hb, laws):
+    """sigma_hat_y (axes[0]) and K (axes[1]) of the fits `hb` vs phi, with the first phi law of `laws`."""
     phi = np.array([h["phi"] for h in hb])
-    fig, axes = jp.new_figure(ncols=2)
     for ax, key, label in zip(axes, ("sigma_y", "K"), (r"$\hat\sigma_y$", r"$K$")):
         ax.errorbar(phi, [h[key]["value"] for h in hb], yerr=[h[key]["stderr"] or 0 for h in hb],
-                    fmt="o", ms=5, capsize=3, label="fits")
+                    fmt="o", ms=5, capsize=3, label="HB fits")
         if laws:
             grid = np.linspace(phi.min() - 0.02, phi.max() + 0.05, 400)
             x, y = law_curve(laws[0][key], grid)
@@ -44,6 +40,20 @@ def main():
         ax.set_yscale("log")
         ax.set_xlabel(r"$\phi$")
         ax.set_ylabel(label)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--fit", required=True, help="fit.json")
+    parser.add_argument("--FA", type=float, required=True, help="attraction F_A")
+    parser.add_argument("--out", required=True, help="output PNG")
+    args = parser.parse_args()
+    hb, laws = fits_at(jp.read_json(args.fit), args.FA)
+    if not hb:
+        jp.fail(f"fit.json has no Herschel-Bulkley fits at F_A = {args.FA}")
+    fig, axes = jp.new_figure(ncols=2)
+    draw(axes, hb, laws)
+    for ax, key in zip(axes, ("sigma_y", "K")):
         ax.set_title(f"HB {key} vs $\\phi$, $F_A$={args.FA:g}, n={hb[0]['n']:g}", fontsize=10)
         ax.legend(fontsize=7)
     jp.save(fig, args.out)

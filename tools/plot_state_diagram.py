@@ -23,14 +23,16 @@ MARKERS = {  # PRL Fig. 4 symbols
     "dst_flowing": ("v", "tab:red", "DST (flowing-flowing)"),
     "dst_jammed": ("D", "tab:green", "DST (flowing-jammed)"),
 }
+SOLIDS = {  # simulated non-flowing points (not drawn in the PRL's Fig. 4)
+    "unyielded": ("s", "tab:blue", "unyielded (simulated)"),
+    "shear_jammed": ("s", "tab:green", "shear jammed (simulated)"),
+}
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--diagram", required=True, help="folder written by jamflow diagram")
-    parser.add_argument("--out", required=True, help="output PNG")
-    args = parser.parse_args()
-    path = lambda name: os.path.join(args.diagram, name)  # noqa: E731
+def draw(ax, diagram_dir, markers=MARKERS):
+    """The model's regions and lines from a `jamflow diagram` folder, and its classified points.csv if
+    present; returns diagram.json."""
+    path = lambda name: os.path.join(diagram_dir, name)  # noqa: E731
     info = jp.read_json(path("diagram.json"))
     yield_line = jp.read_csv(path("yield_line.csv"), required=("phi", "sigma_hat_y"))
     jam = jp.read_csv(path("jamming_line.csv"), required=("sigma_hat", "phi_m"))
@@ -39,7 +41,6 @@ def main():
     s_lo, s_hi = jam["sigma_hat"].min(), jam["sigma_hat"].max()
     phi_lo = min(yield_line["phi"].min() if len(yield_line["phi"]) else 0.5, 0.5)
     phi_hi = info["phi_J_0"] + 0.01
-    fig, ax = jp.new_figure(width=6.0, height=4.5)
     if len(jam["phi_m"]):
         ax.fill_betweenx(jam["sigma_hat"], jam["phi_m"], phi_hi, color="tab:green", alpha=0.3, lw=0)
         ax.plot(jam["phi_m"], jam["sigma_hat"], "-", color="tab:green", lw=2, label=r"jamming line $\phi_m(\hat\sigma)$")
@@ -60,17 +61,31 @@ def main():
     if info.get("phi_C"):
         ax.axvline(info["phi_C"], ls=":", color="tab:red", lw=0.8)
     if os.path.isfile(path("points.csv")):
-        points = jp.read_csv(path("points.csv"), required=("phi", "sigma_hat", "class"))
-        for cls, (marker, colour, label) in MARKERS.items():
-            mask = points["class"] == cls
-            if mask.any():
-                ax.scatter(points["phi"][mask], points["sigma_hat"][mask], marker=marker, c=colour, s=25,
-                           label=label, zorder=5)
+        draw_points(ax, jp.read_csv(path("points.csv"), required=("phi", "sigma_hat", "class")), markers)
     ax.set_yscale("log")
     ax.set_xlim(phi_lo, phi_hi)
     ax.set_ylim(s_lo, s_hi)
     ax.set_xlabel(r"$\phi$")
     ax.set_ylabel(r"$\hat\sigma = \sigma/\sigma_0^{RA}$")
+    return info
+
+
+def draw_points(ax, points, markers=MARKERS):
+    """Classified points (columns phi, sigma_hat, class) with the PRL Fig. 4 symbols."""
+    for cls, (marker, colour, label) in markers.items():
+        mask = points["class"] == cls
+        if mask.any():
+            ax.scatter(points["phi"][mask], points["sigma_hat"][mask], marker=marker, c=colour, s=25,
+                       label=label, zorder=5)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--diagram", required=True, help="folder written by jamflow diagram")
+    parser.add_argument("--out", required=True, help="output PNG")
+    args = parser.parse_args()
+    fig, ax = jp.new_figure(width=6.0, height=4.5)
+    info = draw(ax, args.diagram)
     ax.set_title(f"Flow-state diagram, $F_A$={info['F_A']:g}", fontsize=10)
     ax.legend(fontsize=6, loc="lower left")
     jp.save(fig, args.out)

@@ -1,8 +1,13 @@
 #!/usr/bin/python3
-"""The reproduction campaign of docs/reproduction.md: run it, and harvest its small outputs.
+"""The reproduction campaign of docs/reproduction.md: run it, harvest its small outputs, and draw the
+paper's figures and verdicts from the collected table.
 
-  tools/reproduction.py run     [--jamflow J] [--parts r1_phi056 r2_phi060 ...]
-  tools/reproduction.py harvest [--jamflow J]
+  tools/reproduction.py run      [--jamflow J] [--parts r1_phi056 r2_phi060 ...]
+  tools/reproduction.py harvest  [--jamflow J]
+  tools/reproduction.py figures  [--table docs/reproduction/flow_curves.csv] [--out docs/reproduction/figures]
+                                 [--jamflow J] [--campaigns DIR]
+  tools/reproduction.py verdicts [--table docs/reproduction/flow_curves.csv] [--out docs/reproduction/verdicts.md]
+                                 [--json PATH] [--embed docs/reproduction.md] [--jamflow J] [--campaigns DIR]
 
 `run` runs the campaign parts (campaigns/reproduction/r*.toml) one after the other with
 `jamflow campaign PART --jobs 1`: one point at a time on one core. The runner is resumable
@@ -14,6 +19,23 @@ committed), then writes docs/reproduction/flow_curves.csv: `jamflow collect`'s c
 (docs/output-formats.md) with run_dir relative to the repository, plus what each point cost
 and why it ended (seed, strain, steps, wall_seconds, cpu_seconds_per_strain, end_reason,
 version). The figures and verdicts are made from that table alone.
+
+`figures` draws every figure of the paper the table can feed (Figs. 1-4, S1-S3, S5, S6, S8, S9 in the
+numbering of the paper's LaTeX source; tools/reproduction_figures.py) as PNG (dpi 100) into --out, with
+captions.md saying what each reproduces, from which rows, and what is pending. The model lines come from
+`jamflow fit TABLE --procedure singh2018 --skip-ill-posed` (written to OUT/fit/, with `jamflow diagram
+--attraction 0.3` in OUT/fit/diagram/); while the table cannot be fitted, the fit's one-line refusal is
+written to OUT/fit/refused.txt and the figures are drawn without model lines, marked "model pending".
+Fig. S1 comes from `jamflow force-profile`. A figure whose points are missing is drawn with what exists and
+titled "pending: parts rX"; captions.md lists the missing points (present/planned per curve, from the
+campaign files in --campaigns).
+
+`verdicts` computes the claims C1-C12 of issue 15 and the paper's numbers P1-P3 from the table, each by
+the rule written next to it (tools/reproduction_verdicts.py), and writes the verdict document (--out), its
+JSON form (--json, default: the same name with .json) and, with --embed, the summary table into the
+block between "<!-- verdicts:begin -->" and "<!-- verdicts:end -->" of that Markdown file.
+
+Exit status: 0 done, 2 bad input (missing table or campaign folder), 1 a figure could not be drawn.
 """
 import argparse
 import csv
@@ -24,6 +46,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARTS = ["r1_phi056", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]
@@ -109,6 +132,98 @@ def harvest(args):
     return 0
 
 
+def relative(path):
+    path = os.path.abspath(path)
+    return os.path.relpath(path, ROOT) if path.startswith(ROOT + os.sep) else path
+
+
+def model_fit(jamflow, table, out):
+    """(fit folder or None, note, diagram folder or None, diagram note) of the table's singh2018 fit."""
+    import reproduction_table as rt
+    fit, message = rt.run_fit(jamflow, table, out)
+    if fit is None:
+        return None, f"`jamflow fit --procedure singh2018` refused: {message}", None, message
+    diagram_dir = os.path.join(out, "diagram")
+    info, diagram_message = rt.run_diagram(jamflow, out, 0.3, table, diagram_dir)
+    fr = fit["frictional"]
+    note = (f"`jamflow fit --procedure singh2018 --skip-ill-posed`: phi_J^0 {fr['phi_J_0']['value']:.4f}, "
+            f"phi_J^mu {fr['phi_J_mu']['value']:.4f}; {len(fit.get('herschel_bulkley', []))} HB curves")
+    return out, note, (diagram_dir if info else None), diagram_message
+
+
+def check_inputs(args):
+    if not os.path.isfile(args.table):
+        print(f"reproduction.py: cannot open table '{args.table}'", file=sys.stderr)
+        sys.exit(2)
+    if not os.path.isdir(args.campaigns):
+        print(f"reproduction.py: no campaign folder '{args.campaigns}'", file=sys.stderr)
+        sys.exit(2)
+
+
+def figures(args):
+    import reproduction_figures as rf
+    import reproduction_table as rt
+    check_inputs(args)
+    os.makedirs(args.out, exist_ok=True)
+    fit_out = os.path.join(args.out, "fit")
+    shutil.rmtree(fit_out, ignore_errors=True)
+    os.makedirs(fit_out)
+    fit_dir, note, diagram_dir, diagram_message = model_fit(args.jamflow, args.table, fit_out)
+    if fit_dir is None:
+        with open(os.path.join(fit_out, "refused.txt"), "w") as f:
+            f.write(note + "\n")
+    ctx = rf.Context(args.table, args.out, rt.Campaign(args.campaigns), args.jamflow, fit_dir, note,
+                     diagram_dir, diagram_message)
+    made = [draw(ctx) for draw in rf.ALL] + rf.NOT_DRAWN
+    with open(os.path.join(args.out, "captions.md"), "w") as f:
+        f.write(rf.captions(made, relative(args.table), note))
+    print(f"figures: {sum(1 for m in made if m.file)} PNG files and captions.md in {relative(args.out)}")
+    return 0
+
+
+def verdicts(args):
+    import reproduction_table as rt
+    import reproduction_verdicts as rv
+    check_inputs(args)
+    with tempfile.TemporaryDirectory() as tmp:
+        fit_dir, note, diagram_dir, diagram_message = model_fit(args.jamflow, args.table, os.path.join(tmp, "fit"))
+        fit = json.load(open(os.path.join(fit_dir, "fit.json"))) if fit_dir else None
+        free, free_message = rt.run_fit(args.jamflow, args.table, os.path.join(tmp, "free"), extra=["--free-n"])
+        diagram = json.load(open(os.path.join(diagram_dir, "diagram.json"))) if diagram_dir else None
+    claims = rv.Claims(rt.curves(rt.read_rows(args.table)), rt.Campaign(args.campaigns), fit, note,
+                       free, free_message, diagram, diagram_message if fit_dir else note)
+    results = claims.all()
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        f.write(rv.markdown(results, relative(args.table), note) + "\n")
+    with open(args.json or os.path.splitext(args.out)[0] + ".json", "w") as f:
+        json.dump({"table": relative(args.table), "fit": note, "verdicts": [v.as_dict() for v in results]}, f,
+                  indent=1)
+        f.write("\n")
+    if args.embed:
+        embed(args.embed, rv.summary_table(results), relative(args.out))
+    for v in results:
+        print(f"{v.id}: {rv.verdict_text(v)}")
+    return 0
+
+
+BEGIN, END = "<!-- verdicts:begin -->", "<!-- verdicts:end -->"
+
+
+def embed(doc, table, source):
+    """Replaces the block between BEGIN and END of `doc` with the summary table."""
+    with open(doc) as f:
+        text = f.read()
+    if BEGIN not in text or END not in text:
+        print(f"reproduction.py: '{doc}' has no {BEGIN} ... {END} block", file=sys.stderr)
+        sys.exit(2)
+    head, rest = text.split(BEGIN, 1)
+    tail = rest.split(END, 1)[1]
+    block = f"{BEGIN}\n<!-- generated by tools/reproduction.py verdicts from {source}; do not edit -->\n{table}\n{END}"
+    with open(doc, "w") as f:
+        f.write(head + block + tail)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -117,8 +232,21 @@ def main():
     r.add_argument("--parts", nargs="+", default=PARTS, choices=PARTS)
     h = sub.add_parser("harvest")
     h.add_argument("--jamflow", default=default_jamflow())
+    table = os.path.join(DOCS, "flow_curves.csv")
+    campaigns = os.path.join(ROOT, "campaigns", "reproduction")
+    f = sub.add_parser("figures", help="the paper's figures from the table (PNG)")
+    f.add_argument("--table", default=table)
+    f.add_argument("--out", default=os.path.join(DOCS, "figures"))
+    v = sub.add_parser("verdicts", help="the claims C1-C12 from the table")
+    v.add_argument("--table", default=table)
+    v.add_argument("--out", default=os.path.join(DOCS, "verdicts.md"))
+    v.add_argument("--json", help="JSON form of the verdicts (default: --out with .json)")
+    v.add_argument("--embed", help="Markdown file whose verdicts block gets the summary table")
+    for p in (f, v):
+        p.add_argument("--jamflow", default=default_jamflow(), help="jamflow binary (fit, diagram, force-profile)")
+        p.add_argument("--campaigns", default=campaigns, help="campaign files (what each part will supply)")
     args = ap.parse_args()
-    return run(args) if args.cmd == "run" else harvest(args)
+    return {"run": run, "harvest": harvest, "figures": figures, "verdicts": verdicts}[args.cmd](args)
 
 
 if __name__ == "__main__":
