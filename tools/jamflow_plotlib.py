@@ -95,10 +95,12 @@ def flowing_rows(args, required, keep=None, what="flowing rows with a positive s
 
 
 def by_rate(data):
-    """(phi, F_A, rows sorted by shear rate) for each (phi, F_A) group."""
+    """(phi, F_A, rows) for each (phi, F_A) group, for plots against the shear rate. The rows are in the order
+    of the flow curve, by stress when the table has it (across DST the rate falls as the stress rises, so an
+    order by rate would zigzag), else by shear rate."""
     for phi, fa in groups(data):
         rows = select(data, near(data["phi"], phi) & near(data["F_A"], fa))
-        yield phi, fa, select(rows, np.argsort(rows["shear_rate"]))
+        yield phi, fa, select(rows, np.argsort(rows["stress"] if "stress" in rows else rows["shear_rate"]))
 
 
 def save(fig, path, dpi=120):

@@ -3,10 +3,9 @@
 Each figure is one function returning a Figure record: its file, what of the paper it reproduces, the data
 it shows, and what is still pending (campaign parts, or the model fit's one-line refusal). The drawing
 itself is done by the plot tools (tools/plot_*.py `draw` functions); this module selects the rows, lays out
-the panels and writes the titles. Figures numbered as the paper's LaTeX source numbers them
-(/work/shared/paper; S1-S9, see captions.md for the mapping to issue 15's numbers).
+the panels and writes the titles. Figures numbered as the paper's LaTeX source numbers them (S1-S9; see
+captions.md for the mapping to issue 15's numbers).
 """
-import math
 import os
 from dataclasses import dataclass
 
@@ -87,7 +86,7 @@ def title(ax, text, pending="", model=""):
 
 
 def empty(ax, what):
-    ax.text(0.5, 0.5, f"no {what} in the table yet", ha="center", va="center", transform=ax.transAxes, fontsize=9)
+    ax.text(0.5, 0.5, f"no {what} yet", ha="center", va="center", transform=ax.transAxes, fontsize=9)
     ax.set_xticks([])
     ax.set_yticks([])
 
@@ -119,6 +118,13 @@ def dst_guides(ax, ctx, phi):
                 ax.plot(x, seg.lo.eta * x / seg.lo.stress, ":", color="k", lw=0.8)
 
 
+def clip_to_data(ax, data):
+    """Keeps the viscosity axis on the data (a model line diverges at the yield stress)."""
+    eta = data["eta_r"][np.isfinite(data["eta_r"]) & (data["eta_r"] > 0)] if len(data["phi"]) else []
+    if len(eta):
+        ax.set_ylim(eta.min() / 3, eta.max() * 3)
+
+
 def save(fig, ctx, name):
     jp.save(fig, os.path.join(ctx.out, name), dpi=DPI)
     return name
@@ -126,22 +132,21 @@ def save(fig, ctx, name):
 
 def flow_curve_panels(ctx, name, x, text, errorbars, model):
     fig, axes = jp.new_figure(ncols=2, width=4.6, height=4.0)
-    pending = []
     for ax, phi, tag in zip(axes, (0.56, 0.60), "ab"):
         data = ctx.rows(phi=phi)
         p = ctx.pending(dict(phi=phi))
-        pending.append(p)
         if len(data["phi"]):
             plot_flow_curves.draw(ax, data, ctx.predictions() if model else None, x, errorbars=errorbars)
             if x == "stress":
                 dst_guides(ax, ctx, phi)
         else:
-            empty(ax, f"flowing point at phi {phi:g}")
+            empty(ax, f"flowing point at phi {phi:g} in the table")
         solids(ax, ctx, phi, x)
+        clip_to_data(ax, data)
         title(ax, f"({tag}) phi = {phi:g}", p, ctx.model_note() if model else "")
         legend(ax)
     fig.suptitle(text, fontsize=10)
-    return save(fig, ctx, name), "; ".join(p for p in pending if p)
+    return save(fig, ctx, name), ctx.pending(dict(phi=0.56), dict(phi=0.60))
 
 
 def fig1(ctx):
@@ -164,11 +169,9 @@ def fig2(ctx):
 
 def contribution_panels(ctx, name, attractions, text, paper, note=""):
     fig, axes = jp.new_figure(ncols=2, width=4.6, height=4.0)
-    pending = []
     for ax, fa, tag in zip(axes, attractions, "ab"):
         rows = plot_contributions.curve(ctx.table, 0.56, fa)
         p = ctx.pending(dict(phi=0.56, fa=fa, n=500))
-        pending.append(p)
         curve = rt.find(ctx.curves, 0.56, fa)
         if len(rows["phi"]):
             sigma_y = plot_contributions.fitted_yield_stress(ctx.fit, 0.56, fa) if ctx.fit else None
@@ -178,13 +181,13 @@ def contribution_panels(ctx, name, attractions, text, paper, note=""):
                 ax.axvspan(bracket[0] / (1 + fa), bracket[1] / (1 + fa), color="0.85", zorder=0,
                            label="yield stress bracket (table)")
         else:
-            empty(ax, f"flowing point at phi 0.56, F_A {fa:g}")
+            empty(ax, f"flowing point at phi 0.56, F_A {fa:g} in the table")
         title(ax, f"({tag}) phi = 0.56, F_A = {fa:g}", p)
         legend(ax)
     fig.suptitle(text, fontsize=10)
     return Figure(save(fig, ctx, name), paper, "flowing rows: eta_r, eta_hydro, eta_contact, eta_repulsion + "
                   "eta_attraction; grey band: (largest unyielded, smallest flowing) stress; dashed: HB sigma_hat_y "
-                  "of the fit", "; ".join(p for p in pending if p), note)
+                  "of the fit", ctx.pending(*[dict(phi=0.56, fa=fa, n=500) for fa in attractions]), note)
 
 
 def fig3(ctx):
@@ -249,30 +252,28 @@ def figS1(ctx):
         ax.set_title("PRL Fig. S1: conservative force vs separation, F_A 0.3 and 0.91", fontsize=9)
         legend(ax)
         name = save(fig, ctx, "figS1_force_profile.png")
-    return Figure(name, "Fig. S1: F_R(h), |F_A(h)| and their sum for F_A 0.3 and 0.91",
-                  "`jamflow force-profile --attraction 0.3|0.91` (the engine's force kernels, not the table)")
+    return Figure(name, "Fig. S1: F_R(h), the magnitude of F_A(h) and their sum for F_A 0.3 and 0.91",
+                  "`jamflow force-profile --attraction 0.3` and `0.91` (the engine's force kernels, not the table)")
 
 
 def figS2(ctx):
     fig, axes = jp.new_figure(ncols=2, width=4.6, height=4.0)
-    pending = []
     for ax, phi, tag in zip(axes, (0.56, 0.60), "ab"):
         data = ctx.rows(phi=phi, n=500)
         data = jp.select(data, data["shear_rate"] > 0)
         p = ctx.pending(dict(phi=phi, n=500))
-        pending.append(p)
         if len(data["phi"]):
             plot_viscosity_rate.draw(ax, data)
             x = np.array([data["shear_rate"].min(), data["shear_rate"].max()])
             ax.plot(x, data["eta_r"].max() * x[0] / x, ":", color="0.4", lw=0.8, label="slope -1 (yield stress)")
         else:
-            empty(ax, f"flowing point at phi {phi:g}")
+            empty(ax, f"flowing point at phi {phi:g} in the table")
         title(ax, f"({tag}) phi = {phi:g}", p)
         legend(ax)
     fig.suptitle("PRL Fig. S2: eta_r vs shear rate (N = 500)", fontsize=10)
     return Figure(save(fig, ctx, "figS2_eta_vs_rate.png"), "Fig. S2 (a) phi 0.56, (b) phi 0.60: eta_r vs "
                   "gamma_dot/gamma_dot0 (slope -1 = yield stress)", "flowing rows, N = 500",
-                  "; ".join(p for p in pending if p))
+                  ctx.pending(dict(phi=0.56, n=500), dict(phi=0.60, n=500)))
 
 
 def figS3(ctx):
@@ -282,7 +283,7 @@ def figS3(ctx):
     if len(data["phi"]):
         plot_flow_curves.draw(ax, data, None, "sigma_hat", errorbars=True)
     else:
-        empty(ax, "flowing point at phi 0.56")
+        empty(ax, "flowing point at phi 0.56 in the table")
     title(ax, "PRL Fig. S3: eta_r with error bars, phi 0.56 (filled N 500, open N 2000)\n"
               "error bars: standard error of the block means", pending)
     legend(ax)
@@ -301,15 +302,16 @@ def figS6(ctx):
     brackets = [(c.phi, rt.yield_bracket(c)) for c in sorted(ctx.curves.values(), key=lambda c: c.phi)
                 if rt.close(c.fa, 0.3) and c.n == rt.DEFAULT_N and rt.yield_bracket(c)]
     for phi, (lo, hi) in brackets:
-        axes[0].plot([phi, phi], [lo / 1.3, hi / 1.3], "-", color="tab:blue", lw=4, alpha=0.4,
+        axes[0].plot([phi, phi], [jp.scaled_stress(lo, 0.3), jp.scaled_stress(hi, 0.3)], "-", color="tab:blue", lw=4,
+                     alpha=0.4,
                      label="yield bracket (table)" if phi == brackets[0][0] else None)
     axes[0].set_yscale("log")
     axes[0].set_xlabel(r"$\phi$")
     axes[0].set_ylabel(r"$\hat\sigma_y$")
     if not hb:
-        empty(axes[1], "Herschel-Bulkley fit (K)")
+        empty(axes[1], "Herschel-Bulkley fit (K): the table cannot be fitted")
         if not brackets:
-            empty(axes[0], "yield stress")
+            empty(axes[0], "yield stress in the table")
     model = "" if hb else (ctx.model_note() or "no HB fit at F_A 0.3")
     title(axes[0], "(a) sigma_hat_y, F_A 0.3", pending, model)
     title(axes[1], "(b) K, F_A 0.3", pending, model)
@@ -329,7 +331,7 @@ def figS8(ctx):
     if len(data["phi"]):
         plot_n2_rate.draw(ax, data)
     else:
-        empty(ax, "flowing point with -N2 > 0 at phi 0.56")
+        empty(ax, "flowing point with -N2 > 0 at phi 0.56 in the table")
     title(ax, "PRL Fig. S8: -N2/sigma0 vs shear rate, phi 0.56", pending)
     legend(ax)
     return Figure(save(fig, ctx, "figS8_N2_vs_rate.png"), "Fig. S8: -N2/sigma0 vs gamma_dot/gamma_dot0 at phi 0.56",
@@ -342,8 +344,9 @@ def figS9(ctx):
     pending = ctx.pending(dict(fa=0.3, n=500))
     if len(data["phi"]):
         plot_flow_curves.draw(ax, data, ctx.predictions(), "sigma_hat", errorbars=False)
+        clip_to_data(ax, data)
     else:
-        empty(ax, "flowing point at F_A 0.3")
+        empty(ax, "flowing point at F_A 0.3 in the table")
     title(ax, "PRL Fig. S9: flow curves at F_A 0.3 vs sigma_hat, lines: model", pending, ctx.model_note())
     legend(ax)
     return Figure(save(fig, ctx, "figS9_FA0.3_flow_curves.png"),
@@ -367,7 +370,7 @@ def captions(figures, table_path, fit_note):
     lines = ["# Figures of the paper from our runs", "",
              f"Generated by `tools/reproduction.py figures` from `{table_path}` (do not edit by hand; rerun it).",
              f"Model fit: {fit_note}", "",
-             "Numbers as in the paper's LaTeX source (/work/shared/paper): S1 force profile, S2 eta vs rate, "
+             "Numbers as in the paper's LaTeX source: S1 force profile, S2 eta vs rate, "
              "S3 error bars N 500/2000, S4 force network, S5 contributions F_A 0.6/0.76, S6 HB parameters, "
              "S7 Brownian, S8 N2, S9 F_A 0.3 flow curves. Issue 15 and docs/model.md number the supplement without "
              "the error-bar figure from S4 on: their S4, S5, S7, S8 are S5, S6, S8, S9 here (their S3 is the "
