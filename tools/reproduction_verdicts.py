@@ -368,6 +368,10 @@ class Claims:
                     continue
                 same = abs(b.eta - a.eta) <= Z * math.hypot(a.eta_err, b.eta_err)
                 pa, pb = a.rel_err * math.sqrt(a.strain), b.rel_err * math.sqrt(b.strain)
+                if not (math.isfinite(pa) and math.isfinite(pb)):
+                    v.checks.append((f"F_A {fa:g} sigma {a.stress:.3g}", None))
+                    v.reason = "the table has no strain column (the spread needs it)"
+                    continue
                 v.checks.append((f"F_A {fa:g} sigma {a.stress:.3g}",
                                  True if same and pb < pa else "partial" if same or pb < pa else False))
                 v.numbers.append(f"F_A {fa:g}, {a.stress:.3g} sigma0: eta {fmt(a.eta, a.eta_err)} (N 500), "

@@ -96,6 +96,13 @@ check(any("phi_max in (0.62, 0.635]" in n for n in result["C11"].numbers), "C11 
 # C12 F_A 0.3: -N2 0.01 -> 0.02 while the rate goes 0.1/200 -> 1/50: u = ln 2/ln 40 = 0.188
 check(any(n.startswith("F_A 0.3: u = 0.19") for n in result["C12"].numbers), "C12 u = 0.19 at F_A 0.3")
 
+# C9 without a strain column: the spread has no data (pending, saying why), not a "not"
+rows = rt.read_rows(os.path.join(FIXTURES, "reproduced.csv"))
+for r in rows:
+    r["strain"] = math.nan
+c9 = rv.Claims(rt.curves(rows), camp).c9()
+check(c9.verdict == "pending" and "strain" in c9.reason, f"C9 without strains: {c9.verdict} ({c9.reason})")
+
 # --- missing data: pending, with the parts that would supply it
 for v in claims("sparse.csv")[0].all():
     check(v.verdict == "pending", f"sparse.csv: {v.id} pending ({v.verdict})")
