@@ -58,5 +58,10 @@ got = {v["id"]: v["verdict"] for v in data.get("verdicts", [])}
 check(sorted(got) == sorted(IDS) and set(got.values()) <= VERDICTS, f"verdicts.json: {got}")
 check(all(v["pending"] or v["verdict"] != "pending" or v["reason"] for v in data.get("verdicts", [])),
       "every pending verdict says what it waits for")
+# Not a failure (the lead harvests new rows before rerunning the commands), but said:
+committed = os.path.join(source, "docs", "reproduction", "verdicts.md")
+if os.path.isfile(committed) and open(committed).read() != md:
+    print("note: docs/reproduction/verdicts.md is not what the committed table gives; rerun "
+          "tools/reproduction.py figures and verdicts (docs/reproduction.md, 'Figures and verdicts')")
 print(f"{failures} failure(s)")
 sys.exit(1 if failures else 0)
