@@ -414,13 +414,13 @@ class Claims:
         v = Verdict("C11", "The F_A = 0.3 state diagram: phi_y^m below phi_J^0, phi_max about 0.635, a DST line",
                     "Figs. 4, S9",
                     "(phi_max) from the table, the bracket (phi_f, phi_n]: phi_f the largest phi of an F_A 0.3 curve "
-                    "with a flowing point, phi_n the smallest larger phi whose curve (>= 3 points) has none; True if "
+                    "with a flowing point, phi_n the smallest larger phi whose complete curve (>= 3 points) has none; True if "
                     f"phi_f - 0.01 < {PAPER_PHI_MAX} <= phi_n + 0.01, partial if no phi_n was probed and phi_f >= "
                     f"{PAPER_PHI_MAX - 0.01:g}, else False; (phi_y^m < phi_J^0) from `jamflow diagram` on the table's "
                     "fit: True/False, partial if the fit has no divergence of sigma_y; (DST line) an F_A 0.3 curve "
                     "at phi >= 0.52 passing the C1 rule (True), DST not excluded only (partial), neither (False).",
                     pending=self.pending(dict(fa=0.3, n=500), dict(fa=0.0, n=500)))
-        value, text = phi_max_check(self.curves)
+        value, text = phi_max_check(self.curves, self.complete)
         v.checks.append(("phi_max", value))
         v.numbers.append(text)
         v.numbers += yield_brackets_text(self.curves, 0.3)
@@ -496,13 +496,19 @@ class Claims:
     def p2(self):
         v = Verdict("P2", f"Onset stress sigma_on about {PAPER_SIGMA_ON} at F_A 0", "Fig. 2a",
                     "The viscosity minimum of the phi 0.56, F_A 0 curve (where thickening begins) lies between its "
-                    f"flowing neighbours (lo, hi); True if lo < {PAPER_SIGMA_ON} < hi. None if the minimum is at an end.",
+                    f"flowing neighbours (lo, hi); True if lo < {PAPER_SIGMA_ON} < hi; False if not, or if the minimum "
+                    "is at an end of the complete curve.",
                     pending=self.pending(dict(phi=0.56, fa=0.0, n=500)))
         curve = self.curve(0.56, 0.0)
         flow = curve.flowing() if curve else []
         i = min(range(len(flow)), key=lambda k: flow[k].eta) if flow else None
-        if i is None or i == 0 or i == len(flow) - 1:
+        if i is None:
             v.checks.append(("sigma_on", None))
+            return v
+        if i == 0 or i == len(flow) - 1:
+            v.checks.append(("sigma_on", self.absent(curve, False)))
+            v.numbers.append(f"minimum eta_r at the {'lowest' if i == 0 else 'highest'} flowing stress "
+                             f"{flow[i].stress:.3g} sigma0: no onset inside the curve")
             return v
         lo, hi = flow[i - 1].stress, flow[i + 1].stress
         v.checks.append(("sigma_on", lo < PAPER_SIGMA_ON < hi))
@@ -514,7 +520,7 @@ class Claims:
         v = Verdict("P3", f"phi_max about {PAPER_PHI_MAX} at F_A 0.3", "Figs. 4, S9",
                     "The phi_max check of C11 (from the table); the model's phi_flow_max is given beside it.",
                     pending=self.pending(dict(fa=0.3, n=500)))
-        value, text = phi_max_check(self.curves)
+        value, text = phi_max_check(self.curves, self.complete)
         v.checks.append(("phi_max", value))
         v.numbers.append(text)
         if self.diagram:
@@ -526,15 +532,16 @@ def state_text(curve):
     return ", ".join(f"{p.stress:.3g} {p.state}" for p in curve.points)
 
 
-def phi_max_check(curves):
-    """(value, text) of the phi_max bracket at F_A 0.3 (rule in Claims.c11)."""
+def phi_max_check(curves, complete=lambda curve: True):
+    """(value, text) of the phi_max bracket at F_A 0.3 (rule in Claims.c11); a curve without flow counts
+    as phi_n only when `complete(curve)`."""
     fa03 = sorted((c for c in curves.values() if rt.close(c.fa, 0.3) and c.n == rt.DEFAULT_N),
                   key=lambda c: c.phi)
     flows = [c.phi for c in fa03 if c.flowing()]
     if not flows or max(c.phi for c in fa03) < 0.6:
         return None, "phi_max: no F_A 0.3 curve at phi >= 0.6 yet"
     phi_f = max(flows)
-    above = [c.phi for c in fa03 if c.phi > phi_f and len(c.points) >= 3 and not c.flowing()]
+    above = [c.phi for c in fa03 if c.phi > phi_f and len(c.points) >= 3 and not c.flowing() and complete(c)]
     if not above:
         return ("partial" if phi_f >= PAPER_PHI_MAX - 0.01 else None), \
             f"phi_max > {phi_f:g} (flows there; no larger phi without flow probed)"
