@@ -38,7 +38,7 @@ class Context:
 
     def __init__(self, table_path, out, campaign, jamflow, fit_dir, fit_message, diagram_dir, diagram_message):
         self.table_path, self.out, self.campaign, self.jamflow = table_path, out, campaign, jamflow
-        self.table = jp.read_csv(table_path, required=plot_flow_curves.REQUIRED)
+        self.table = rt.larger_error(jp.read_csv(table_path, required=plot_flow_curves.REQUIRED))
         if "N" not in self.table:
             self.table["N"] = np.full(len(self.table["phi"]), float(rt.DEFAULT_N))
         self.curves = rt.curves(rt.read_rows(table_path))
@@ -285,12 +285,13 @@ def figS3(ctx):
     else:
         empty(ax, "flowing point at phi 0.56 in the table")
     title(ax, "PRL Fig. S3: eta_r with error bars, phi 0.56 (filled N 500, open N 2000)\n"
-              "error bars: standard error of the block means", pending)
+              "error bars: standard errors (the larger of block and correlated)", pending)
     legend(ax)
     return Figure(save(fig, ctx, "figS3_errorbars_N500_N2000.png"),
                   "Fig. S3: flow curves at phi 0.56 with error bars, N = 500 (filled) and 2000 (open)",
-                  "flowing rows; the error bars are the table's eta_r_err (standard error of the block means), "
-                  "not the paper's standard deviation of the data, which the table does not hold", pending)
+                  "flowing rows; the error bars are standard errors of the mean (the larger of the table's "
+                  "eta_r_err and eta_r_err_correlated), not the paper's standard deviation of the data, which the "
+                  "table does not hold", pending)
 
 
 def figS6(ctx):

@@ -5,6 +5,9 @@
   stresses; rows of several seeds at one stress are combined (`combine`): one state if all seeds agree,
   else `mixed`; eta_r, the rate and N2 as inverse-variance weighted means of the flowing rows, their error
   1/sqrt(sum w) scaled by sqrt(max(1, chi2/dof)) (the rule of docs/model.md section 3).
+- The error of eta_r is the larger of the table's two: the block error `eta_r_err` and, where the table has
+  it, `eta_r_err_correlated` (from the autocorrelation time, docs/flow-states.md "Correlated errors"), as
+  the target-error stop does (`larger_error`).
 - A **segment** is the secant between two neighbouring flowing points of a curve (no other point between):
   s = d ln eta_r / d ln sigma, err(s) = sqrt((e1/eta1)^2 + (e2/eta2)^2) / d ln sigma (independent runs).
   s = 1 is d rate / d sigma = 0 (docs/model.md section 1, DST criterion).
@@ -151,9 +154,19 @@ def combine(rows):
     return point
 
 
+def larger_error(table):
+    """The table's columns with eta_r_err replaced by max(eta_r_err, eta_r_err_correlated) where the second
+    is finite (tables harvested before the correlated error have only the first)."""
+    if "eta_r_err_correlated" in table:
+        corr = table["eta_r_err_correlated"]
+        table["eta_r_err"] = np.where(np.isfinite(corr), np.fmax(table["eta_r_err"], corr), table["eta_r_err"])
+    return table
+
+
 def read_rows(path):
-    """The table as a list of row dicts (numbers as floats; N defaults to 500, strain to nan)."""
-    table = jp.read_csv(path, required=("phi", "F_A", "stress", "eta_r", "eta_r_err", "state"))
+    """The table as a list of row dicts (numbers as floats; N defaults to 500, strain to nan; eta_r_err the
+    larger error, `larger_error`)."""
+    table = larger_error(jp.read_csv(path, required=("phi", "F_A", "stress", "eta_r", "eta_r_err", "state")))
     count = len(table["phi"])
     rows = [{name: values[i] for name, values in table.items()} for i in range(count)]
     for r in rows:
