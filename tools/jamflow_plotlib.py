@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 import numpy as np  # noqa: E402
 
-STRING_COLUMNS = {"state", "run_dir", "source", "class"}
+STRING_COLUMNS = {"state", "run_dir", "source", "class", "end_reason", "version"}
 
 
 def fail(message):
@@ -95,17 +95,19 @@ def flowing_rows(args, required, keep=None, what="flowing rows with a positive s
 
 
 def by_rate(data):
-    """(phi, F_A, rows sorted by shear rate) for each (phi, F_A) group."""
+    """(phi, F_A, rows) for each (phi, F_A) group, for plots against the shear rate. The rows are in the order
+    of the flow curve, by stress when the table has it (across DST the rate falls as the stress rises, so an
+    order by rate would zigzag), else by shear rate."""
     for phi, fa in groups(data):
         rows = select(data, near(data["phi"], phi) & near(data["F_A"], fa))
-        yield phi, fa, select(rows, np.argsort(rows["shear_rate"]))
+        yield phi, fa, select(rows, np.argsort(rows["stress"] if "stress" in rows else rows["shear_rate"]))
 
 
-def save(fig, path):
+def save(fig, path, dpi=120):
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     print(f"wrote {path}")
 
