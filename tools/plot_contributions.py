@@ -38,7 +38,8 @@ def draw(ax, rows, sigma_y=None):
     # Contributions of any further registered kind (docs/interactions.md): "eta_<name>" columns.
     standard = {"eta_hydro", "eta_contact", "eta_repulsion", "eta_attraction"}
     series += [(column[4:], rows[column]) for column in rows
-               if column.startswith("eta_") and not column.startswith("eta_r") and column not in standard]
+               if column.startswith("eta_") and column != "eta_r" and not column.startswith("eta_r_")
+               and column not in standard]
     for (label, values), marker in zip(series, "osd^vph*"):
         keep = values > 0
         ax.plot(s[keep], values[keep], marker + "-", ms=4, lw=0.8, label=label)
