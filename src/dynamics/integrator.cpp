@@ -150,12 +150,15 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   // unless a rebuild (new list) or an outside change happened since.
   // (Contact blocks depend on kn through the dashpot, so a stiffness change invalidates.)
   const bool cache_ok = cached_valid_ && cached_kn_ == model_.contact.kn;
-  auto p0 = cache_ok ? std::move(cached_pairs_) : pair_states(st);
+  auto p0 = parallel::guarded(agreement_, parallel::Stage::pairs,
+                              [&] { return cache_ok ? std::move(cached_pairs_) : pair_states(st); });
   const double theta = implicit_share(st);
   pairs::add_implicit_spring_share(p0, model_, theta);
   cached_valid_ = false;
   rep.seconds_pairs += MPI_Wtime() - tp;
-  const Motion m0 = solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
+  const Motion m0 = parallel::guarded(agreement_, parallel::Stage::solve, [&] {
+    return solver_.solve(domain_, s, p0, st.contacts, model_, drive, volume, breakdown);
+  });
   check_finite(domain_.comm(), m0, s.n_owned);
   rep.rate_start = m0.rate;
   rep.shear_stress_start = m0.shear_stress;
@@ -207,7 +210,9 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
 
   if (settings_.method == config::IntegratorMethod::heun) {
     solver_.system().reuse_preconditioner(true);
-    const Motion m1 = solver_.solve(domain_, s, *p1_for_solve, st.contacts, model_, drive, volume, nullptr);
+    const Motion m1 = parallel::guarded(agreement_, parallel::Stage::solve, [&] {
+      return solver_.solve(domain_, s, *p1_for_solve, st.contacts, model_, drive, volume, nullptr);
+    });
     solver_.system().reuse_preconditioner(false);
     check_finite(domain_.comm(), m1, s.n_owned);
     rep.cg_iterations += m1.cg_iterations;

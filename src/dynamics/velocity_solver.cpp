@@ -95,8 +95,11 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
                              const ShearDrive& drive, double volume, stress::StressBreakdown* breakdown) {
   Motion mo;
   double t0 = MPI_Wtime();
-  assembler_.fill(s, ps, m.drag);
-  const pairs::ForceTerms f = pairs::evaluate_forces(s, ps, contacts, m);
+  // Local work only: a failure here is agreed on before the collective assembly.
+  const pairs::ForceTerms f = parallel::guarded(agreement_, parallel::Stage::assembly, [&] {
+    assembler_.fill(s, ps, m.drag);
+    return pairs::evaluate_forces(s, ps, contacts, m);
+  });
   mo.seconds_local = MPI_Wtime() - t0;
   assembler_.submit(system_);
   const std::size_t n6 = 6 * s.n_owned;

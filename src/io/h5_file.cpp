@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -42,6 +43,8 @@ class Handle {
   }
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
+  /// Gives up ownership without closing (the caller closes it, once).
+  hid_t release() { return std::exchange(id_, H5I_INVALID_HID); }
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -166,7 +169,7 @@ void write_attribute_array(hid_t file, const std::string& object, const std::str
 /// Creates dataset `name` of n_total rows x ncols and writes this rank's rows
 /// [first, first + n_rows) from `data` collectively (every rank calls it; n_rows may be 0).
 template <class T>
-void create_and_write_rows(hid_t file, hid_t dxpl, const std::string& fname, const std::string& name,
+void create_and_write_rows(MPI_Comm comm, hid_t file, hid_t dxpl, const std::string& fname, const std::string& name,
                            std::int64_t n_total, std::int64_t first, std::int64_t n_rows, int ncols,
                            const T* data) {
   if (link_exists(file, name))
@@ -174,16 +177,22 @@ void create_and_write_rows(hid_t file, hid_t dxpl, const std::string& fname, con
   Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, fname, "H5Pcreate");
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   Handle fspace = make_space(n_total, ncols, fname);
-  Handle ds = checked(H5Dcreate2(file, name.c_str(), native_type<T>(), fspace.get(), lcpl.get(),
-                                 H5P_DEFAULT, H5P_DEFAULT),
-                      H5Dclose, fname, "create dataset " + name);
+  const hid_t created = H5Dcreate2(file, name.c_str(), native_type<T>(), fspace.get(), lcpl.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT);
+  if (!all_true(comm, created >= 0)) {
+    if (created >= 0) H5Dclose(created);
+    hdf5_failure(Side::write, fname, "create dataset " + name + " failed");
+  }
+  Handle ds(created, H5Dclose);
   if (n_total == 0) return;
   select_rows(fspace.get(), first, n_rows, ncols);
   Handle mspace = memory_space(n_rows, ncols, fname);
   const T dummy{};  // HDF5 wants a non-null buffer even for an empty selection
-  check_status(H5Dwrite(ds.get(), native_type<T>(), mspace.get(), fspace.get(), dxpl,
-                        n_rows == 0 || data == nullptr ? &dummy : data),
-               fname, "write dataset " + name);
+  const herr_t status = H5Dwrite(ds.get(), native_type<T>(), mspace.get(), fspace.get(), dxpl,
+                                 n_rows == 0 || data == nullptr ? &dummy : data);
+  // A collective write may fail on some ranks only (the ranks that did the I/O): agree, so
+  // that every rank throws here and none goes on alone to the next collective call.
+  if (!all_true(comm, status >= 0)) hdf5_failure(Side::write, fname, "write dataset " + name + " failed");
 }
 
 /// True on every rank if all ranks hold the same bytes (bitwise AND == bitwise OR).
@@ -194,11 +203,32 @@ bool same_on_all_ranks(MPI_Comm comm, std::uint64_t bits) {
   return band == bor;
 }
 
-void fsync_file(const std::string& path) {
+/// fsync; false (with the reason) if the data could not be made durable.
+bool fsync_file(const std::string& path, std::string& why) {
   int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) return;
-  ::fsync(fd);
+  if (fd < 0) {
+    why = std::string("open for fsync: ") + std::strerror(errno);
+    return false;
+  }
+  const bool ok = ::fsync(fd) == 0;
+  if (!ok) why = std::string("fsync: ") + std::strerror(errno);
   ::close(fd);
+  return ok;
+}
+
+/// Runs one rank's part of a collective write step and agrees on its outcome: if it failed
+/// on any rank, every rank throws (this rank's message, or one naming the step).
+template <class F>
+void agreed(MPI_Comm comm, const std::string& fname, const std::string& what, F&& f) {
+  std::string error;
+  try {
+    f();
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (all_true(comm, error.empty())) return;
+  if (error.empty()) error = "HDF5 file '" + fname + "': " + what + " failed on another rank";
+  throw std::runtime_error(error);
 }
 
 }  // namespace
@@ -239,9 +269,11 @@ void set_hdf5_error_printing(bool on) {
 
 // ------------------------------------------------------------------------------- H5Writer
 
-H5Writer::H5Writer(MPI_Comm comm, std::string path) : path_(std::move(path)) {
+H5Writer::H5Writer(MPI_Comm comm, std::string path, std::function<void()> before_write)
+    : path_(std::move(path)), before_write_(std::move(before_write)) {
   MPI_Comm_dup(comm, &comm_);
   try {
+    this->before_write();
     state_ = open_state(comm_, path_ + ".tmp", /*create=*/true);
   } catch (...) {
     MPI_Comm_free(&comm_);
@@ -260,19 +292,67 @@ H5Writer::~H5Writer() {
 
 void H5Writer::close_file() { state_.reset(); }
 
+bool H5Writer::close_file_checked() {
+  // H5Fclose flushes the metadata cache: on a full disk this is where a write fails.
+  if (!state_) return true;
+  state_->dxpl.reset();
+  // Closed once, whatever the outcome: a second H5Fclose after a failed one crashes HDF5.
+  const hid_t file = state_->file.release();
+  const bool ok = file < 0 || H5Fclose(file) >= 0;
+  state_.reset();
+  return ok;
+}
+
+void H5Writer::check_room(std::uint64_t bytes) {
+  if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
+  before_write();
+  int ok = 1;
+  std::string why;
+  if (comm_rank(comm_) == 0) {
+    const std::string scratch = path_ + ".tmp.room";
+    const int fd = ::open(scratch.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (fd < 0) {
+      ok = 0;
+      why = std::strerror(errno);
+    } else {
+      const int e = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+      if (e != 0) {
+        ok = 0;
+        why = std::strerror(e);
+      }
+      ::close(fd);
+      std::remove(scratch.c_str());
+    }
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
+  if (!ok)
+    throw std::runtime_error("HDF5 file '" + path_ + "': no room for " + std::to_string(bytes) + " bytes: " +
+                             (why.empty() ? "(on rank 0)" : why));
+}
+
 void H5Writer::close() {
   if (committed_) throw std::logic_error("H5Writer::close: '" + path_ + "' already closed");
-  close_file();
-  MPI_Barrier(comm_);  // every rank has closed the file before it appears under its name
+  before_write();
+  const bool closed = close_file_checked();
+  // Every rank has closed the file before it appears under its name, and only if all did.
+  if (!all_true(comm_, closed)) {
+    committed_ = true;
+    if (comm_rank(comm_) == 0) std::remove((path_ + ".tmp").c_str());
+    hdf5_failure(Side::write, path_ + ".tmp", "closing (flushing) it failed");
+  }
+  before_write();
   int ok = 1;
+  std::string why;
   if (comm_rank(comm_) == 0) {
     const std::string tmp = path_ + ".tmp";
-    fsync_file(tmp);
-    ok = std::rename(tmp.c_str(), path_.c_str()) == 0 ? 1 : 0;
+    ok = fsync_file(tmp, why) && std::rename(tmp.c_str(), path_.c_str()) == 0 ? 1 : 0;
+    if (!ok && why.empty()) why = std::strerror(errno);
+    if (!ok) std::remove(tmp.c_str());
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
   committed_ = true;
-  if (!ok) throw std::runtime_error("H5Writer: cannot rename '" + path_ + ".tmp' to '" + path_ + "'");
+  if (!ok) throw std::runtime_error("H5Writer: cannot commit '" + path_ + ".tmp' as '" + path_ + "': " + why);
+  before_write();
 }
 
 void H5Writer::close_without_commit_for_testing() {
@@ -343,7 +423,8 @@ void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::
     throw std::invalid_argument("write_rows_by_gid(" + name + "): the gids of all ranks must be "
                                 "a permutation of 0.." + std::to_string(n_total - 1));
 
-  create_and_write_rows(state_->file.get(), state_->dxpl.get(), path_, name, n_total, block0, block_rows, ncols,
+  before_write();
+  create_and_write_rows(comm_, state_->file.get(), state_->dxpl.get(), path_, name, n_total, block0, block_rows, ncols,
                         block.empty() ? nullptr : block.data());
 }
 
@@ -362,8 +443,11 @@ void H5Writer::concat_impl(const std::string& name, const T* values, std::size_t
   MPI_Allgather(&n_local, 1, MPI_INT64_T, per_rank.data(), 1, MPI_INT64_T, comm_);
 
   hid_t file = state_->file.get();
-  create_and_write_rows(file, state_->dxpl.get(), path_, name, n_total, offset, n_local, ncols, values);
-  write_attribute_array(file, name, "rows_per_rank", per_rank.data(), size, false, path_);
+  before_write();
+  create_and_write_rows(comm_, file, state_->dxpl.get(), path_, name, n_total, offset, n_local, ncols, values);
+  before_write();
+  agreed(comm_, path_, "write attribute rows_per_rank",
+         [&] { write_attribute_array(file, name, "rows_per_rank", per_rank.data(), size, false, path_); });
 }
 
 void H5Writer::write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids,
@@ -392,14 +476,18 @@ void H5Writer::attribute(const std::string& name, double value, const std::strin
   std::memcpy(&bits, &value, sizeof bits);
   if (!same_on_all_ranks(comm_, bits))
     throw std::invalid_argument("H5Writer::attribute(" + name + "): ranks passed different values");
-  write_attribute_array(state_->file.get(), object, name, &value, 1, true, path_);
+  before_write();
+  agreed(comm_, path_, "write attribute " + name,
+         [&] { write_attribute_array(state_->file.get(), object, name, &value, 1, true, path_); });
 }
 
 void H5Writer::attribute(const std::string& name, std::int64_t value, const std::string& object) {
   if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
   if (!same_on_all_ranks(comm_, static_cast<std::uint64_t>(value)))
     throw std::invalid_argument("H5Writer::attribute(" + name + "): ranks passed different values");
-  write_attribute_array(state_->file.get(), object, name, &value, 1, true, path_);
+  before_write();
+  agreed(comm_, path_, "write attribute " + name,
+         [&] { write_attribute_array(state_->file.get(), object, name, &value, 1, true, path_); });
 }
 
 void H5Writer::attribute(const std::string& name, const std::string& value,
@@ -413,17 +501,19 @@ void H5Writer::attribute(const std::string& name, const std::string& value,
   if (!all_true(comm_, root_value == value))
     throw std::invalid_argument("H5Writer::attribute(" + name + "): ranks passed different values");
   hid_t file = state_->file.get();
-  Handle obj = open_or_create_group(file, object, path_);
-  if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
-  Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, path_, "H5Tcopy");
-  H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
-  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
-  Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, path_, "H5Screate");
-  Handle attr = checked(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT,
-                                   H5P_DEFAULT),
-                        H5Aclose, path_, "create attribute " + name);
-  std::string padded = value.empty() ? std::string(1, '\0') : value;
-  check_status(H5Awrite(attr.get(), type.get(), padded.data()), path_, "write attribute " + name);
+  before_write();
+  agreed(comm_, path_, "write attribute " + name, [&] {
+    Handle obj = open_or_create_group(file, object, path_);
+    if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+    Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, path_, "H5Tcopy");
+    H5Tset_size(type.get(), std::max<std::size_t>(1, value.size()));
+    H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+    Handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, path_, "H5Screate");
+    Handle attr = checked(H5Acreate2(obj.get(), name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                          H5Aclose, path_, "create attribute " + name);
+    std::string padded = value.empty() ? std::string(1, '\0') : value;
+    check_status(H5Awrite(attr.get(), type.get(), padded.data()), path_, "write attribute " + name);
+  });
 }
 
 // ------------------------------------------------------------------------------- H5Reader

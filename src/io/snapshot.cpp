@@ -183,7 +183,8 @@ std::string xdmf_path(const std::string& path) {
   return path + ".xmf";
 }
 
-void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& data) {
+void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& data,
+                    std::function<void()> before_write) {
   const std::string problem = check_input(data);
   if (!all_true(comm, problem.empty()))
     throw std::invalid_argument("write_snapshot('" + path + "'): " +
@@ -194,7 +195,11 @@ void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& 
   const std::vector<std::int64_t> gids(p.gid, p.gid + p.n);
   std::int64_t n_total = 0, m_total = 0;
   {
-    H5Writer w(comm, path);
+    H5Writer w(comm, path, std::move(before_write));
+    // Room for the data twice over (88 bytes a particle, at most 128 a pair) and the metadata.
+    std::uint64_t counts[2] = {p.n, data.pairs != nullptr ? data.pairs->size() : 0}, all[2] = {0, 0};
+    MPI_Allreduce(counts, all, 2, MPI_UINT64_T, MPI_SUM, comm);
+    w.check_room(2 * (88 * all[0] + 128 * all[1]) + 16384);
     w.write_rows_by_gid("particles/gid", gids, gids.data(), 1);
     w.write_rows_by_gid("particles/radius", gids, p.radius, 1);
     w.write_rows_by_gid("particles/position", gids, as_doubles(p.position), 3);

@@ -1,3 +1,3 @@
-jamflow_add_module(NAME simulation SOURCES statistics.cpp flow_state.cpp checkpoint.cpp continuation.cpp run.cpp
+jamflow_add_module(NAME simulation SOURCES statistics.cpp flow_state.cpp checkpoint.cpp continuation.cpp fault_injection.cpp run.cpp
                    DEPS jamflow::dynamics jamflow::io jamflow::config jamflow::particles fmt::fmt
                         nlohmann_json::nlohmann_json)

@@ -81,15 +81,20 @@ void check_scalars(const std::string& path, const Checkpoint& c) {
 
 void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& st,
                       const parallel::ColumnDecomposition& dec, double kn, const Clocks& clocks,
-                      const std::vector<double>& flow_state, double strain_start) {
+                      const std::vector<double>& flow_state, double strain_start,
+                      std::function<void()> before_write) {
   const ParticleStore& s = st.particles;
   const bool root = dec.rank() == 0;
-  io::H5Writer w(comm, path);
+  io::H5Writer w(comm, path, std::move(before_write));
+  const auto recs = st.contacts.owned_records(s);
+  // Room for the data twice over and the metadata (about 8 kB), checked before writing.
+  std::uint64_t n_local[2] = {s.n_owned, recs.size()}, n_all[2] = {0, 0};
+  MPI_Allreduce(n_local, n_all, 2, MPI_UINT64_T, MPI_SUM, comm);
+  w.check_room(2 * (32 * n_all[0] + 48 * n_all[1] + 8 * (dec.owners().size() + flow_state.size())) + 16384);
   const auto gids = owned_gids(s);
   w.write_rows_by_gid("/particles/position", gids, flatten(s.position, s.n_owned).data(), 3);
   w.write_rows_by_gid("/particles/radius", gids, s.radius.data(), 1);
-  // Contacts: each once, from the rank owning the lower gid.
-  const auto recs = st.contacts.owned_records(s);
+  // Contacts: each once, from the rank owning the lower gid (recs).
   std::vector<std::int64_t> keys;
   std::vector<double> xi;
   std::vector<std::int32_t> state;

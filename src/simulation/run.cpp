@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -21,6 +22,7 @@
 #include "jamflow/simulation/checkpoint.hpp"
 #include "jamflow/simulation/flow_state.hpp"
 #include "jamflow/simulation/statistics.hpp"
+#include "fault_injection.hpp"
 
 namespace jamflow::simulation {
 
@@ -28,6 +30,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using dynamics::Control;
+using parallel::AgreedFailure;
+using parallel::Stage;
 
 struct Paths {
   std::string dir;
@@ -73,9 +77,15 @@ class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)
       : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
-        model_(pairs::InteractionModel::from_scene(scene_)) {
+        model_(pairs::InteractionModel::from_scene(scene_)), agreement_(comm, "jamflow run") {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
+    faults_ = FaultInjector::from_environment(rank_);
+    apply_test_file_size_limit();
+    if (faults_) agreement_.set_injector([this](Stage s, bool at_start) { faults_->at(s, at_start); });
+    // A rank that must stop every rank alone (docs/architecture.md, "Failure protocol") leaves
+    // failure.json too.
+    agreement_.set_last_words([this](const std::string& line, Stage s) { write_failure(line, s, rank_); });
     drive_.control = scene_.shear.control == config::ShearControl::stress ? Control::stress : Control::rate;
     drive_.target = drive_.control == Control::stress ? *scene_.shear.stress : *scene_.shear.rate;
   }
@@ -90,6 +100,9 @@ class Run {
   RunOptions opt_;
   Paths paths_;
   pairs::InteractionModel model_;
+  /// Every rank stops together when any fails (docs/architecture.md, "Failure protocol").
+  parallel::FailureAgreement agreement_;
+  std::optional<FaultInjector> faults_;  ///< test-only (JAMFLOW_INJECT_FAULT)
   dynamics::ShearDrive drive_;
   dynamics::SimulationState state_;
   std::optional<dynamics::Domain> domain_;
@@ -114,9 +127,17 @@ class Run {
   void build_engine(const Configuration& config, const std::vector<int>& owners);
   void resume_rheology(double strain_reached);
   int loop();
-  int fail_together(const std::string& why);  ///< a failure every rank threw (RunFailure, SolverError)
-  int fail_alone(const std::string& why);     ///< anything else: possibly this rank only; aborts all
-  void write_failure(const std::string& why, bool with_rank) const;  ///< failure.json
+  void steps_until_done(std::optional<FlowState>& verdict, double strain_end);
+  int fail_agreed(const AgreedFailure& e);  ///< every rank knows the failure: stop, keep the checkpoint
+  int fail_alone(const std::string& why);   ///< outside any stage: possibly this rank only; aborts all
+  /// failure.json (rank < 0: every rank failed alike); never throws (the disk may be full).
+  void write_failure(const std::string& why, Stage stage, int rank) const;
+  /// Where the run is, for failure messages and the fault injection.
+  void mark_position() {
+    agreement_.set_position(state_.step, run_strain());
+    if (faults_) faults_->set_step(state_.step);
+  }
+  std::function<void()> write_hook(Stage s) { return faults_ ? faults_->write_hook(s) : std::function<void()>{}; }
   void write_row();
   void adapt_stiffness(double max_overlap);
   void checkpoint();
@@ -166,6 +187,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   st.matrix_margin = scene_.neighbour.matrix_margin;
   st.implicit_contacts = scene_.integrator.implicit_contacts;
   integrator_.emplace(*domain_, *solver_, model_, st);
+  integrator_->set_failure_agreement(&agreement_);
   if (scene_.decomposition.balance == config::Balance::time)
     integrator_->enable_time_balance(scene_.decomposition.balance_interval, scene_.decomposition.balance_threshold);
   domain_->distribute(config, state_.particles, owners);
@@ -215,8 +237,13 @@ int Run::start_fresh() {
   clocks_.next_checkpoint = scene_.output.checkpoint_interval > 0 ? scene_.output.checkpoint_interval : -1.0;
   table_.emplace(paths_.rheology(), rheology_header());
   last_checkpoint_wall_ = elapsed();
-  write_row();  // the configuration at strain 0
-  if (clocks_.next_snapshot == 0.0) snapshot();
+  try {
+    mark_position();
+    write_row();  // the configuration at strain 0
+    if (clocks_.next_snapshot == 0.0) snapshot();
+  } catch (const AgreedFailure& e) {
+    return fail_agreed(e);
+  }
   return loop();
 }
 
@@ -281,7 +308,10 @@ void Run::write_row() {
   r.cg_iterations = clocks_.interval.steps > 0 ? static_cast<double>(clocks_.interval.cg) / clocks_.interval.steps : m.cg_iterations;
   r.kn = model_.contact.kn;
   rows_.push_back(r);
-  if (root()) table_->append_row(to_values(r));
+  // Only rank 0 writes: an I/O error there is agreed on before anything collective follows.
+  agreement_.run(Stage::output, [&] {
+    if (root()) table_->append_row(to_values(r));
+  });
   if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive) adapt_stiffness(r.max_overlap);
   clocks_.interval = Interval{};
   timings_.output += MPI_Wtime() - t0;
@@ -300,8 +330,12 @@ void Run::checkpoint() {
   // continuation sees the same pair order, ownership and (cold) warm starts: restarts are
   // bitwise identical on the same rank count.
   integrator_->rebuild(state_, dynamics::Repartition::on_imbalance);
-  write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
-                   detector_->serialise(), strain_start_);
+  // The writer agrees on every write (io::H5Writer): a failure ends on all ranks together,
+  // with the previous checkpoint still under its name.
+  agreement_.run(Stage::checkpoint, [&] {
+    write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
+                     detector_->serialise(), strain_start_, write_hook(Stage::checkpoint));
+  });
   last_checkpoint_wall_ = elapsed();
 }
 
@@ -328,8 +362,9 @@ void Run::snapshot() {
       pairs.push_back(s.gid[p.i], s.gid[p.j], io::PairKind::attraction, f, norm(f), p.r);
     }
   }
-  if (root()) io::ensure_directory(paths_.dir + "/snapshots");
-  MPI_Barrier(comm_);
+  agreement_.run(Stage::output, [&] {
+    if (root()) io::ensure_directory(paths_.dir + "/snapshots");
+  });
   io::SnapshotData data;
   data.frame.strain = state_.le.strain();
   data.frame.shift = state_.le.shift();
@@ -339,7 +374,10 @@ void Run::snapshot() {
   data.frame.step = state_.step;
   data.particles = io::ParticleView::owned(s);
   data.pairs = &pairs;
-  io::write_snapshot(comm_, paths_.snapshot(clocks_.snapshot_index++), data);
+  agreement_.run(Stage::output, [&] {
+    io::write_snapshot(comm_, paths_.snapshot(clocks_.snapshot_index), data, write_hook(Stage::output));
+  });
+  ++clocks_.snapshot_index;
 }
 
 void Run::progress(bool force) {
@@ -370,6 +408,7 @@ int Run::loop() {
   std::optional<FlowState> verdict;
   try {
     while (true) {
+      mark_position();
       const double strain = run_strain();
       if (strain >= strain_end - tol) {
         verdict = FlowState::flowing;
@@ -377,7 +416,9 @@ int Run::loop() {
         break;
       }
       const double target = std::min(clocks_.next_output, strain_end);
-      const auto rep = integrator_->step(state_, drive_, target - strain);
+      // Anything a rank throws in the step that no finer stage agreed on is agreed on here.
+      const auto rep = agreement_.run(Stage::step, [&] { return integrator_->step(state_, drive_, target - strain); });
+      mark_position();
       timings_.add(rep);
       clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
       detector_->record(state_.time, run_strain(), rep.rate_start);
@@ -436,10 +477,12 @@ int Run::loop() {
     }
     progress(true);
     finish(*verdict);
-  } catch (const dynamics::RunFailure& e) {
-    return fail_together(e.what());
-  } catch (const hydro::SolverError& e) {
-    return fail_together(e.what());
+  } catch (const AgreedFailure& e) {
+    return fail_agreed(e);
+  } catch (const dynamics::RunFailure& e) {  // thrown by every rank from reduced data
+    return fail_agreed(AgreedFailure(-1, Stage::step, e.what()));
+  } catch (const hydro::SolverError& e) {  // likewise (PETSc's converged reason is global)
+    return fail_agreed(AgreedFailure(-1, Stage::solve, e.what()));
   } catch (const std::exception& e) {
     return fail_alone(e.what());
   }
@@ -456,33 +499,33 @@ bool Run::target_error_reached() const {
   return simulation::target_error_reached(rows_, t);
 }
 
-void Run::write_failure(const std::string& why, bool with_rank) const {
-  nlohmann::json j = {{"error", why}, {"strain", run_strain()}, {"step", state_.step}, {"time", state_.time}};
-  if (with_rank) j["rank"] = rank_;
-  io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+void Run::write_failure(const std::string& why, Stage stage, int rank) const {
+  nlohmann::json j = {{"error", why}, {"stage", parallel::to_string(stage)}, {"strain", run_strain()},
+                      {"step", state_.step}, {"time", state_.time}};
+  if (rank >= 0) j["rank"] = rank;
+  try {
+    io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
+  } catch (const std::exception&) {
+    // The diagnosis is on stderr; failure.json is a courtesy (the disk may be full).
+  }
 }
 
-int Run::fail_together(const std::string& why) {
-  // Every rank threw the same failure from reduced data: stop cleanly, keep the last good
-  // checkpoint and say why.
+int Run::fail_agreed(const AgreedFailure& e) {
+  // Every rank knows the failure (the lowest failing rank's message): stop cleanly on all,
+  // keep the last good checkpoint and say why, once.
   if (root()) {
-    fmt::print(stderr, "jamflow run: failed at strain {:.6g}, step {}: {}\n", run_strain(), state_.step, why);
-    write_failure(why, false);
+    std::fprintf(stderr, "%s\n", agreement_.message(e.rank(), e.stage(), e.what()).c_str());
+    write_failure(e.what(), e.stage(), e.rank());
   }
   return kFailed;
 }
 
 int Run::fail_alone(const std::string& why) {
-  // Anything else (an internal inconsistency, a PETSc or I/O error) may be raised on this rank
-  // alone while the others wait in a collective call: record it here and stop every rank
-  // rather than hang. The last checkpoint is kept.
-  std::fprintf(stderr, "jamflow run: error on rank %d at strain %.6g, step %lld: %s\n", rank_, run_strain(),
+  // Outside every stage (should not happen; an internal inconsistency): the others may wait
+  // in a collective call, so record it here and stop every rank rather than hang.
+  std::fprintf(stderr, "jamflow run: rank %d failed at strain %.6g, step %lld: %s\n", rank_, run_strain(),
                state_.step, why.c_str());
-  try {
-    write_failure(why, true);
-  } catch (const std::exception&) {
-    // The diagnosis is on stderr; the failure file is a courtesy.
-  }
+  write_failure(why, Stage::step, rank_);
   if (size_ > 1) MPI_Abort(comm_, kFailed);
   return kFailed;
 }
@@ -494,7 +537,9 @@ void Run::finish(FlowState state) {
   if (scene_.output.snapshot_interval > 0) snapshot();
   const Configuration final_config = gather_configuration(comm_, state_.particles, state_.le);
   gather_rank_loads();
-  if (root()) write_outputs(state, final_config);
+  agreement_.run(Stage::output, [&] {
+    if (root()) write_outputs(state, final_config);
+  });
   // Every rank returns only once the run's files exist (a caller may read them next, e.g. a
   // stress sweep continuing from final_configuration.dat in the same process).
   MPI_Barrier(comm_);

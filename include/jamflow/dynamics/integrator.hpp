@@ -98,6 +98,12 @@ class Integrator {
   /// Repartition by measured speed (decomposition.balance = "time"): every `interval` steps
   /// the ranks compare their local-work times and repartition when max/mean > `threshold`.
   void enable_time_balance(int interval, double threshold);
+  /// The ranks agree on failure at the end of the pair evaluation and of each solve, and
+  /// the solver after its local assembly (docs/architecture.md, "Failure protocol").
+  void set_failure_agreement(parallel::FailureAgreement* a) {
+    agreement_ = a;
+    solver_.set_failure_agreement(a);
+  }
   /// Start contacts for every touching pair of the current configuration (t = 0).
   void initialise_contacts(SimulationState& state);
 
@@ -120,6 +126,7 @@ class Integrator {
   VelocitySolver& solver_;
   pairs::InteractionModel& model_;
   StepSettings settings_;
+  parallel::FailureAgreement* agreement_ = nullptr;
   std::vector<char> in_matrix_;
   std::vector<pairs::PairState> cached_pairs_;  ///< pair states of the current configuration
   bool cached_valid_ = false;

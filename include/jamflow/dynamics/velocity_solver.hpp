@@ -17,6 +17,7 @@
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/hydro/assembly.hpp"
 #include "jamflow/hydro/resistance_system.hpp"
+#include "jamflow/parallel/failure_agreement.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/stress/stress.hpp"
 
@@ -82,9 +83,12 @@ class VelocitySolver {
                double volume, stress::StressBreakdown* breakdown = nullptr);
 
   hydro::ResistanceSystem& system() { return system_; }
+  /// The ranks agree on failure after the local part of the assembly (none: no agreement).
+  void set_failure_agreement(parallel::FailureAgreement* a) { agreement_ = a; }
 
  private:
   MPI_Comm comm_;
+  parallel::FailureAgreement* agreement_ = nullptr;
   hydro::ResistanceSystem system_;
   hydro::ResistanceAssembler assembler_;
   double overlap_width_ = 0.0;

@@ -13,6 +13,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,10 +30,14 @@ void set_hdf5_error_printing(bool on);
 
 /// Creates `path` + ".tmp"; close() renames it to `path` after every rank has closed it.
 /// Destroying a writer without close() (exception, early return) removes the temporary and
-/// leaves any previous file under `path` untouched.
+/// leaves any previous file under `path` untouched. A failed write (a full disk, a file-size
+/// limit) is agreed on: every rank throws std::runtime_error together, naming the file and
+/// HDF5's reason, and nothing appears under `path`.
 class H5Writer {
  public:
-  H5Writer(MPI_Comm comm, std::string path);
+  /// `before_write` (test seam, docs/testing.md "Fault injection"): called before the
+  /// file's creation, each dataset and attribute write, the close and the rename.
+  H5Writer(MPI_Comm comm, std::string path, std::function<void()> before_write = {});
   ~H5Writer();
   H5Writer(const H5Writer&) = delete;
   H5Writer& operator=(const H5Writer&) = delete;
@@ -58,6 +63,11 @@ class H5Writer {
   void attribute(const std::string& name, const std::string& value,
                  const std::string& object = "/");
 
+  /// Collective: checks that `bytes` more can be written next to the file (rank 0 allocates
+  /// them in a scratch file and deletes it: a full disk, a quota or a file-size limit fails
+  /// here, as a clean std::runtime_error on every rank). Without it such a failure comes in
+  /// HDF5's metadata flush at close, after which HDF5 1.10 crashes at MPI_Finalize.
+  void check_room(std::uint64_t bytes);
   /// Closes the file and renames the temporary to the final path (collective).
   void close();
   /// Test hook: closes the HDF5 file but skips the rename, as a run killed just before it.
@@ -73,11 +83,17 @@ class H5Writer {
   template <class T>
   void concat_impl(const std::string& name, const T* values, std::size_t n_local_rows, int ncols);
   void close_file();
+  bool close_file_checked();  ///< this rank's H5Fclose succeeded
+
+  void before_write() const {
+    if (before_write_) before_write_();
+  }
 
   MPI_Comm comm_;
   std::string path_;
   std::unique_ptr<H5State> state_;
   bool committed_ = false;
+  std::function<void()> before_write_;
 };
 
 /// Opens an existing file read-only on every rank of `comm`. Reads are collective and

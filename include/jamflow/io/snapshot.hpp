@@ -71,8 +71,10 @@ struct SnapshotData {
 
 /// Collective over `comm`. Writes `path` (via path + ".tmp" and rename) and its XDMF
 /// sidecar xdmf_path(path). The owned gids of all ranks must be a permutation of 0..N-1.
-/// Throws std::invalid_argument for inconsistent input (on every rank).
-void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& data);
+/// Throws std::invalid_argument for inconsistent input (on every rank). `before_write`: the
+/// writer's test seam (H5Writer).
+void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& data,
+                    std::function<void()> before_write = {});
 
 /// "<stem>.xmf" for "<stem>.h5", otherwise path + ".xmf".
 std::string xdmf_path(const std::string& path);

@@ -5,6 +5,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -45,10 +46,12 @@ struct Checkpoint {
   std::vector<double> flow_state;              ///< FlowStateDetector::serialise()
 };
 
-/// Collective.
+/// Collective. Via path + ".tmp" and rename: a failed or interrupted write leaves the previous
+/// file under `path`. `before_write`: the writer's test seam (io::H5Writer).
 void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& state,
                       const parallel::ColumnDecomposition& decomposition, double kn, const Clocks& clocks,
-                      const std::vector<double>& flow_state, double strain_start);
+                      const std::vector<double>& flow_state, double strain_start,
+                      std::function<void()> before_write = {});
 /// Collective; every rank gets the whole checkpoint.
 Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path);
 

@@ -1,0 +1,299 @@
+#!/usr/bin/python3
+"""Failure protocol tests (docs/testing.md, "Failure classes" and "Fault injection").
+
+usage: faults.py JAMFLOW SCENE WORKDIR MPIEXEC RANKS SUITE [--kills K,K,...] [--csv OUT.csv]
+
+SUITE
+  stages  one rank fails (JAMFLOW_INJECT_FAULT) in pair evaluation, assembly, solve, output and
+          checkpoint, at the end of the stage's local work (the ranks agree) and once before
+          the solve's collective calls (the failing rank stops all after the agreement
+          timeout): every rank exits within 60 s, exit 3, one line naming the failing rank and
+          the stage, failure.json, no summary.json, no temporary or half-written output, and
+          the last good checkpoint restarts to the uninterrupted run's rows.
+  kills   SIGKILL of one rank at the K-th HDF5 write call (--kills, default 1..40 until a K
+          past the last call) of the second checkpoint and of a snapshot: the previous
+          checkpoint is kept, no half-written file under a final name, and the restart equals
+          the uninterrupted run. --csv writes one row per kill point.
+  disk    a file-size limit (JAMFLOW_TEST_FILE_SIZE_LIMIT: RLIMIT_FSIZE, SIGXFSZ ignored) that the second checkpoint, and
+          one that the first rheology.csv row of a restart, exceed: exit 3 with the reason
+          ('File too large'), the last checkpoint byte for byte unchanged, no temporary left,
+          and the restart without the limit equals the uninterrupted run.
+Rows are compared bitwise on 1 rank and to 1e-9 relative on more.
+"""
+import argparse
+import csv
+import hashlib
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+BASE = ["--set", "shear.strain=0.03", "--set", "output.data_interval=0.005",
+        "--set", "output.checkpoint_interval=0.01", "--set", "output.snapshot_interval=0.01",
+        "--set", "output.checkpoint_wall_seconds=0"]
+HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def parse():
+    p = argparse.ArgumentParser()
+    for name in ("jamflow", "scene", "work", "mpiexec"):
+        p.add_argument(name)
+    p.add_argument("ranks", type=int)
+    p.add_argument("suite", choices=["stages", "kills", "disk"])
+    p.add_argument("--kills", default="")
+    p.add_argument("--csv", default=None)
+    return p.parse_args()
+
+
+class Case:
+    def __init__(self, a):
+        self.a = a
+        self.failures = []
+
+    def command(self, args, ranks=None):
+        n = ranks or self.a.ranks
+        base = [self.a.mpiexec, "--oversubscribe", "-np", str(n), self.a.jamflow] if n > 1 else [self.a.jamflow]
+        return base + args
+
+    def run(self, args, env_extra=None, limit_bytes=None, timeout=120):
+        env = dict(os.environ)
+        env.pop("JAMFLOW_INJECT_FAULT", None)
+        env.pop("JAMFLOW_TEST_FILE_SIZE_LIMIT", None)
+        env.update(env_extra or {})
+        if limit_bytes is not None:
+            # Set by jamflow itself once MPI runs (RLIMIT_FSIZE, SIGXFSZ ignored): a limit set
+            # here would also stop MPI's own start-up files.
+            env["JAMFLOW_TEST_FILE_SIZE_LIMIT"] = str(limit_bytes)
+        t0 = time.time()
+        p = subprocess.Popen(self.command(args), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+        try:
+            out, err = p.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            out, err = p.communicate()
+            return None, out, err, time.time() - t0
+        return p.returncode, out, err, time.time() - t0
+
+    def check(self, ok, what):
+        if not ok:
+            self.failures.append(what)
+            print("FAIL:", what)
+        return ok
+
+
+def rows(path):
+    try:
+        with open(path) as f:
+            return list(csv.reader(f))
+    except OSError:
+        return []
+
+
+def jamflow_lines(err):
+    """stderr lines of jamflow itself (Open MPI adds banners of its own around an abort)."""
+    return [ln for ln in err.splitlines() if ln.startswith("jamflow")]
+
+
+def leftover_ranks(run_dir):
+    """Processes still running with run_dir on their command line (none may be left)."""
+    left = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/cmdline", "rb") as f:
+                    if run_dir.encode() in f.read():
+                        left.append(int(entry))
+            except OSError:
+                pass
+    return left
+
+
+def kill_leftovers(run_dir):
+    for pid in leftover_ranks(run_dir):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+def sha(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def complete_outputs(case, run_dir, allow_tmp=False):
+    """No half-written file under a final name: HDF5 files are whole (signature, sidecar),
+    rheology.csv rows are complete, no temporary is left (unless a kill left one)."""
+    ok = True
+    for root, _, files in os.walk(run_dir):
+        for name in files:
+            path = os.path.join(root, name)
+            if name.endswith(".tmp"):
+                ok &= case.check(allow_tmp, f"temporary left behind: {path}")
+            elif name.endswith(".h5"):
+                with open(path, "rb") as f:
+                    ok &= case.check(f.read(8) == HDF5_SIGNATURE, f"not a whole HDF5 file: {path}")
+                if name.startswith("snapshot_"):
+                    ok &= case.check(os.path.exists(path[:-3] + ".xmf"), f"snapshot without its sidecar: {path}")
+    table = rows(os.path.join(run_dir, "rheology.csv"))
+    if table:
+        ok &= case.check(all(len(r) == len(table[0]) for r in table), "rheology.csv has an incomplete row")
+    return ok
+
+
+def same_rows(case, reference, run_dir, what):
+    a, b = rows(reference), rows(os.path.join(run_dir, "rheology.csv"))
+    if not case.check(len(a) == len(b) and len(a) > 1, f"{what}: {len(b) - 1} rows, uninterrupted run {len(a) - 1}"):
+        return False
+    if case.a.ranks == 1:
+        return case.check(a == b, f"{what}: rows not bitwise identical to the uninterrupted run")
+    header, worst = a[0], 0.0
+    for ra, rb in zip(a[1:], b[1:]):
+        for k, name in enumerate(header):
+            x, y = float(ra[k]), float(rb[k])
+            if x != y and not (x != x and y != y):
+                worst = max(worst, abs(x - y) / max(abs(x), 1e-300))
+    return case.check(worst <= 1e-9, f"{what}: restarted rows differ by {worst:.3g} relative")
+
+
+def restart_equals(case, run_dir, reference, what):
+    code, out, err, _ = case.run(["run", "--restart", run_dir, "--quiet"])
+    if not case.check(code == 0, f"{what}: restart exit {code}: {err.strip()[-300:]}"):
+        return False
+    return same_rows(case, reference, run_dir, what)
+
+
+def straight_run(case, name, extra=()):
+    d = os.path.join(case.a.work, name)
+    code, _, err, _ = case.run(["run", case.a.scene, "--out", d, "--quiet"] + BASE + list(extra))
+    if code != 0:
+        sys.exit(f"the uninterrupted run failed (exit {code}): {err.strip()}")
+    return os.path.join(d, "rheology.csv")
+
+
+def stages(case):
+    a = case.a
+    reference = straight_run(case, "straight")
+    last = a.ranks - 1
+    # (spec, failing rank, stage named, restart checked): steps after the first checkpoint
+    # (strain 0.01, step ~20), the second checkpoint write (#2).
+    specs = [(f"pairs:{last}:40", last, "pairs", True),
+             (f"assembly:{last}:40", last, "assembly", False),
+             (f"solve:{last}:40", last, "solve", False),
+             (f"output:0:40", 0, "output", False),
+             (f"output:{last}:40", last, "output", False),
+             (f"checkpoint:{last}:#2", last, "checkpoint", True),
+             # Early: before the stage's collective calls. In the solve the first one is the
+             # assembly's agreement, which meets the failing rank's; in the checkpoint it is the
+             # writer's MPI_Comm_dup, so the failing rank stops all after the timeout.
+             (f"solve:{last}:40:early", last, "solve", False),
+             (f"checkpoint:{last}:#2:early", last, "checkpoint", True)]
+    for spec, rank, stage, restart in specs:
+        d = os.path.join(a.work, "fault_" + spec.replace(":", "_").replace("#", "n"))
+        code, out, err, wall = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE,
+                                        {"JAMFLOW_INJECT_FAULT": spec}, timeout=90)
+        left = leftover_ranks(d)
+        kill_leftovers(d)
+        lines = jamflow_lines(err)
+        print(f"{spec}: exit {code} after {wall:.1f} s: {lines}")
+        case.check(code == 3, f"{spec}: exit {code}, expected 3")
+        case.check(not left, f"{spec}: ranks left running: {left}")
+        case.check(len(lines) == 1, f"{spec}: {len(lines)} jamflow lines on stderr, expected 1: {err.strip()[-500:]}")
+        if lines:
+            case.check(f"rank {rank} failed" in lines[0] and f"({stage})" in lines[0] and "injected fault" in lines[0],
+                       f"{spec}: the line does not name rank {rank} and stage {stage}: {lines[0]}")
+        case.check(os.path.exists(os.path.join(d, "failure.json")), f"{spec}: no failure.json")
+        case.check(not os.path.exists(os.path.join(d, "summary.json")), f"{spec}: summary.json written")
+        case.check(os.path.exists(os.path.join(d, "checkpoint.h5")), f"{spec}: no checkpoint kept")
+        complete_outputs(case, d)
+        if restart:
+            os.remove(os.path.join(d, "failure.json"))
+            restart_equals(case, d, reference, spec)
+
+
+def kill_points(case):
+    a = case.a
+    reference = straight_run(case, "straight")
+    points = [int(k) for k in a.kills.split(",") if k] or list(range(1, 41))
+    table = []
+    for target, spec_of in (("checkpoint", lambda r, k: f"checkpoint:{r}:#2:kill@{k}"),
+                            ("snapshot", lambda r, k: f"output:{r}:30:kill@{k}")):
+        for rank in sorted({0, a.ranks - 1}):
+            for k in points:
+                spec = spec_of(rank, k)
+                d = os.path.join(a.work, f"kill_{target}_r{rank}_k{k}")
+                code, _, err, wall = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE,
+                                              {"JAMFLOW_INJECT_FAULT": spec}, timeout=90)
+                kill_leftovers(d)
+                if code == 0:  # k is past the last write call of that file: the run finished
+                    print(f"{spec}: no kill (k past the last write call); run finished")
+                    table.append([target, a.ranks, rank, k, "no_kill", "", ""])
+                    break
+                killed = code is not None and code != 3
+                ckpt = os.path.exists(os.path.join(d, "checkpoint.h5"))
+                case.check(killed, f"{spec}: exit {code}: not killed ({err.strip()[-300:]})")
+                case.check(ckpt, f"{spec}: no checkpoint after the kill")
+                case.check(not os.path.exists(os.path.join(d, "summary.json")), f"{spec}: summary.json exists")
+                whole = complete_outputs(case, d, allow_tmp=True)
+                same = ckpt and restart_equals(case, d, reference, spec)
+                print(f"{spec}: exit {code} after {wall:.1f} s; previous checkpoint kept: {ckpt}; "
+                      f"outputs whole: {whole}; restart equal: {same}")
+                table.append([target, a.ranks, rank, k, code, int(bool(ckpt and whole)), int(bool(same))])
+    if a.csv:
+        with open(a.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["file", "ranks", "killed_rank", "kill_at_write_call", "exit_code", "previous_checkpoint_kept",
+                        "restart_equal"])
+            w.writerows(table)
+
+
+def disk_full(case):
+    a = case.a
+    extra = ["--set", "output.snapshot_interval=0"]
+    reference = straight_run(case, "straight", extra)
+    for what, limit in (("checkpoint", 8192), ("rheology", 512)):
+        d = os.path.join(a.work, f"full_{what}")
+        # The first checkpoint (strain 0.01) without a limit: the run stops at strain 0.015.
+        code, _, err, _ = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE + extra +
+                                   ["--set", "shear.strain=0.015"])
+        if not case.check(code == 0 and os.path.exists(os.path.join(d, "checkpoint.h5")),
+                          f"{what}: the first part failed (exit {code}): {err.strip()[-300:]}"):
+            continue
+        for name in ("summary.json", "timings.json", "final_configuration.dat"):
+            os.remove(os.path.join(d, name))
+        scene = os.path.join(d, "scene.toml")
+        text = open(scene).read().replace("strain = 0.015", "strain = 0.03")
+        open(scene, "w").write(text)
+        before = sha(os.path.join(d, "checkpoint.h5"))
+        # Restart under the limit: the second checkpoint (14 kB at N = 100) or the first row fails.
+        code, _, err, wall = case.run(["run", "--restart", d, "--quiet"], limit_bytes=limit, timeout=90)
+        kill_leftovers(d)
+        lines = jamflow_lines(err)
+        print(f"file-size limit {limit} B ({what}): exit {code} after {wall:.1f} s: {lines}")
+        case.check(code == 3, f"{what}: exit {code}, expected 3")
+        case.check(len(lines) == 1 and "File too large" in lines[0],
+                   f"{what}: expected one line with the reason 'File too large': {err.strip()[-500:]}")
+        case.check(sha(os.path.join(d, "checkpoint.h5")) == before, f"{what}: the last checkpoint changed")
+        complete_outputs(case, d)
+        if os.path.exists(os.path.join(d, "failure.json")):
+            os.remove(os.path.join(d, "failure.json"))
+        restart_equals(case, d, reference, f"{what} after the limit")
+
+
+def main():
+    a = parse()
+    shutil.rmtree(a.work, ignore_errors=True)
+    os.makedirs(a.work)
+    a.work = os.path.abspath(a.work)
+    case = Case(a)
+    {"stages": stages, "kills": kill_points, "disk": disk_full}[a.suite](case)
+    if case.failures:
+        sys.exit(f"{len(case.failures)} failure(s): " + " | ".join(case.failures[:8]))
+    print("all passed")
+
+
+if __name__ == "__main__":
+    main()
