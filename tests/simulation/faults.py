@@ -124,9 +124,11 @@ def sha(path):
         return hashlib.sha256(f.read()).hexdigest()
 
 
-def complete_outputs(case, run_dir, allow_tmp=False):
-    """No half-written file under a final name: HDF5 files are whole (signature, sidecar),
-    rheology.csv rows are complete, no temporary is left (unless a kill left one)."""
+def complete_outputs(case, run_dir, allow_tmp=False, sidecars=True):
+    """No half-written file under a final name: HDF5 files are whole (signature; a snapshot
+    has its XDMF sidecar, written after it: a kill between the two leaves the snapshot whole
+    and no sidecar yet, so not after a kill), rheology.csv rows are complete, no temporary
+    is left (a kill may leave one, which the restart replaces)."""
     ok = True
     for root, _, files in os.walk(run_dir):
         for name in files:
@@ -136,7 +138,7 @@ def complete_outputs(case, run_dir, allow_tmp=False):
             elif name.endswith(".h5"):
                 with open(path, "rb") as f:
                     ok &= case.check(f.read(8) == HDF5_SIGNATURE, f"not a whole HDF5 file: {path}")
-                if name.startswith("snapshot_"):
+                if name.startswith("snapshot_") and sidecars:
                     ok &= case.check(os.path.exists(path[:-3] + ".xmf"), f"snapshot without its sidecar: {path}")
     table = rows(os.path.join(run_dir, "rheology.csv"))
     if table:
@@ -237,8 +239,10 @@ def kill_points(case):
                 case.check(killed, f"{spec}: exit {code}: not killed ({err.strip()[-300:]})")
                 case.check(ckpt, f"{spec}: no checkpoint after the kill")
                 case.check(not os.path.exists(os.path.join(d, "summary.json")), f"{spec}: summary.json exists")
-                whole = complete_outputs(case, d, allow_tmp=True)
+                whole = complete_outputs(case, d, allow_tmp=True, sidecars=False)
                 same = ckpt and restart_equals(case, d, reference, spec)
+                # After the restart every file is whole and no temporary is left.
+                whole = complete_outputs(case, d) and whole
                 print(f"{spec}: exit {code} after {wall:.1f} s; previous checkpoint kept: {ckpt}; "
                       f"outputs whole: {whole}; restart equal: {same}")
                 table.append([target, a.ranks, rank, k, code, int(bool(ckpt and whole)), int(bool(same))])
