@@ -65,28 +65,30 @@ void FailureAgreement::agree(Stage s, const std::string& local_error) const {
     if (failed) throw AgreedFailure(-1, s, local_error);
     return;
   }
-  // {lowest failing rank (size if none), number of failing ranks}: MINLOC would need a pair type.
-  int mine[2] = {failed ? rank_ : size_, failed ? 1 : 0};
-  int lowest = size_, count = 0;
-  MPI_Request req[2];
-  MPI_Iallreduce(&mine[0], &lowest, 1, MPI_INT, MPI_MIN, comm_, &req[0]);
-  MPI_Iallreduce(&mine[1], &count, 1, MPI_INT, MPI_SUM, comm_, &req[1]);
+  // One reduction (MPI_MIN) of {this rank if failed, else size; -1 if healthy, else 0}: the
+  // lowest failing rank (size: none) and whether any rank is healthy (-1) or none (0).
+  const int mine[2] = {failed ? rank_ : size_, failed ? 0 : -1};
+  int agreed[2] = {size_, -1};
+  MPI_Request req;
+  MPI_Iallreduce(mine, agreed, 2, MPI_INT, MPI_MIN, comm_, &req);
   if (!failed) {
-    MPI_Waitall(2, req, MPI_STATUSES_IGNORE);
+    MPI_Wait(&req, MPI_STATUS_IGNORE);
   } else {
     // A failing rank waits only so long: the others may be blocked in a collective call of
     // the stage that this rank never reached.
     const double deadline = MPI_Wtime() + timeout_;
     int done = 0;
     while (true) {
-      MPI_Testall(2, req, &done, MPI_STATUSES_IGNORE);
+      MPI_Test(&req, &done, MPI_STATUS_IGNORE);
       if (done) break;
       if (MPI_Wtime() > deadline) abort_alone(s, local_error);
       const timespec pause{0, 200000};  // 0.2 ms: do not spin a core the others need
       nanosleep(&pause, nullptr);
     }
   }
-  if (count == 0) return;
+  const int lowest = agreed[0];
+  const bool every_rank = agreed[1] == 0;
+  if (lowest == size_) return;
   // The lowest failing rank's stage and message, to every rank. (A rank that failed early in
   // a stage skips the agreements inside it, so its agreement may meet another stage's on the
   // healthy ranks: all are alike, so they match, and the failing rank's stage is the one named.)
@@ -94,7 +96,7 @@ void FailureAgreement::agree(Stage s, const std::string& local_error) const {
   MPI_Bcast(head, 2, MPI_INT, lowest, comm_);
   std::string why = rank_ == lowest ? local_error : std::string(static_cast<std::size_t>(head[1]), '\0');
   MPI_Bcast(why.data(), head[1], MPI_CHAR, lowest, comm_);
-  throw AgreedFailure(count == size_ ? -1 : lowest, static_cast<Stage>(head[0]), why);
+  throw AgreedFailure(every_rank ? -1 : lowest, static_cast<Stage>(head[0]), why);
 }
 
 }  // namespace jamflow::parallel

@@ -178,6 +178,12 @@ def straight_run(case, name, extra=()):
 
 def stages(case):
     a = case.a
+    # A malformed switch is bad input: one line, exit 2, nothing run.
+    d = os.path.join(a.work, "bad_switch")
+    code, _, err, _ = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE, {"JAMFLOW_INJECT_FAULT": "pairs:x:1"})
+    lines = jamflow_lines(err)
+    case.check(code == 2 and len(lines) == 1 and "JAMFLOW_INJECT_FAULT" in lines[0],
+               f"malformed JAMFLOW_INJECT_FAULT: exit {code}, {err.strip()[-300:]}")
     reference = straight_run(case, "straight")
     last = a.ranks - 1
     # (spec, failing rank, stage named, restart checked): steps after the first checkpoint
@@ -249,7 +255,7 @@ def kill_points(case):
     if a.csv:
         with open(a.csv, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["file", "ranks", "killed_rank", "kill_at_write_call", "exit_code", "previous_checkpoint_kept",
+            w.writerow(["file", "ranks", "killed_rank", "kill_at_write_call", "exit_code", "checkpoint_kept_outputs_whole",
                         "restart_equal"])
             w.writerows(table)
 
