@@ -136,7 +136,7 @@ def compare_rows(a, b, from_strain):
     by_strain = {r[0]: r for r in a[1:]}
     worst, compared, bitwise = 0.0, 0, True
     for r in b[1:]:
-        if float(r[0]) <= from_strain + 1e-12:
+        if float(r[0]) <= from_strain + 1e-9:  # rows up to the checkpoint are kept, not recomputed
             continue
         ra = by_strain.get(r[0])
         if ra is None:
@@ -242,7 +242,8 @@ def main():
             failures.append(f"rank {k} resident memory grows: {what}")
     ckpt, end, worst, compared, bitwise = restart_check(a, run_dir, saved)
     if worst is None or compared == 0:
-        failures.append(f"restart from strain {ckpt}: no comparable rows up to {end} ({compared} compared)")
+        # E.g. a run stopped at --wall-limit right after a checkpoint: no uninterrupted rows follow it.
+        failures.append(f"restart from strain {ckpt}: no uninterrupted rows after it up to {end} ({compared} compared)")
     else:
         print(f"restart from strain {ckpt:.6g} to {end:.6g}: {compared} rows, largest relative difference "
               f"{worst:.3g}{' (bitwise identical)' if bitwise else ''}")
