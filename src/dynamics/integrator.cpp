@@ -181,7 +181,9 @@ std::vector<pairs::PairState> Integrator::start_pairs(const SimulationState& st,
   // unless a rebuild (new list) or an outside change happened since.
   // (Contact blocks depend on kn through the dashpot, so a stiffness change invalidates.)
   const bool cache_ok = cached_valid_ && cached_kn_ == model_.contact.kn;
-  auto p0 = cache_ok ? std::move(cached_pairs_) : pair_states(st);
+  // Failures on one rank are agreed on by all (docs/architecture.md, "Failure protocol").
+  auto p0 = parallel::guarded(agreement_, parallel::Stage::pairs,
+                              [&] { return cache_ok ? std::move(cached_pairs_) : pair_states(st); });
   pairs::add_implicit_spring_share(p0, model_, theta);
   cached_valid_ = false;
   rep.seconds_pairs += MPI_Wtime() - tp;
@@ -190,7 +192,9 @@ std::vector<pairs::PairState> Integrator::start_pairs(const SimulationState& st,
 
 Motion Integrator::velocities(const SimulationState& st, const std::vector<pairs::PairState>& p,
                               const ShearDrive& drive, stress::StressBreakdown* breakdown, StepReport& rep) {
-  const Motion m = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+  const Motion m = parallel::guarded(agreement_, parallel::Stage::solve, [&] {
+    return solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+  });
   check_finite(domain_.comm(), m, st.particles.n_owned);
   rep.cg_iterations += m.cg_iterations;
   rep.seconds_assembly += m.seconds_assembly;

@@ -19,6 +19,7 @@
 #include "jamflow/hydro/block_matrix.hpp"
 #include "jamflow/hydro/mobility_solver.hpp"
 #include "jamflow/hydro/solver_options.hpp"
+#include "jamflow/parallel/failure_agreement.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/stress/stress.hpp"
 
@@ -74,9 +75,12 @@ class VelocitySolver {
 
   /// The mobility solve (preconditioner reuse between the stages of a step, fallback count).
   hydro::MobilitySolver& mobility() { return mobility_; }
+  /// The ranks agree on failure after the local part of the assembly (none: no agreement).
+  void set_failure_agreement(parallel::FailureAgreement* a) { agreement_ = a; }
 
  private:
   MPI_Comm comm_;
+  parallel::FailureAgreement* agreement_ = nullptr;
   hydro::BlockMatrix matrix_;
   hydro::MobilitySolver mobility_;
   hydro::ResistanceAssembler assembler_;
