@@ -31,13 +31,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include "benchmark_model.hpp"
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/hydro/assembly.hpp"
 #include "jamflow/hydro/resistance_system.hpp"
 #include "jamflow/pairs/interaction_model.hpp"
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/particles/initial_configuration.hpp"
-#include "benchmark_model.hpp"
 
 namespace {
 // What this program measured when it was written (block Jacobi + ICC(0), a setup at every
@@ -55,8 +55,8 @@ jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
 namespace {
 
 using jamflow::Configuration;
-using jamflow::ParticleStore;
 using jamflow::LeesEdwards;
+using jamflow::ParticleStore;
 namespace hydro = jamflow::hydro;
 namespace pairs = jamflow::pairs;
 
@@ -67,11 +67,11 @@ struct Settings {
   std::vector<int> sizes{500, 2000, 8000};
   std::vector<double> phis{0.56, 0.60};
   std::vector<std::string> candidates{"icc", "pbjacobi", "gamg", "mumps", "cholmod"};
-  bool hard = true;          // hard cases: phi 0.62 (drag 1 and 1e-8), phi 0.56 drag 1e-8
+  bool hard = true;  // hard cases: phi 0.62 (drag 1 and 1e-8), phi 0.56 drag 1e-8
   int hard_size = 2000;
   int reps = 5;
-  double solve_budget = 3.0;  // seconds of solves per candidate after which repetitions stop
-  int max_direct_size = 8000; // direct solvers are skipped above this N
+  double solve_budget = 3.0;   // seconds of solves per candidate after which repetitions stop
+  int max_direct_size = 8000;  // direct solvers are skipped above this N
   int max_it = 5000;
   double rtol = 1e-8;
   std::uint64_t seed = 1;
@@ -92,8 +92,8 @@ std::vector<std::string> split_csv(const std::string& s) {
 // Candidates: the PETSc options that select each preconditioner (docs/solver.md)
 
 struct Candidate {
-  std::string key;    // command-line name
-  std::string label;  // table label
+  std::string key;                                           // command-line name
+  std::string label;                                         // table label
   std::vector<std::pair<std::string, std::string>> options;  // without the prefix
   bool direct = false;
   bool serial_only = false;
@@ -104,10 +104,16 @@ std::vector<Candidate> all_candidates() {
       {"icc", "bjacobi+icc(0), baij (default)", {}, false, false},
       {"pbjacobi", "pbjacobi, baij", {{"pc_type", "pbjacobi"}}, false, false},
       {"gamg", "gamg, aij", {{"mat_type", "aij"}, {"pc_type", "gamg"}}, false, false},
-      {"mumps", "cholesky mumps, aij",
-       {{"mat_type", "aij"}, {"pc_type", "cholesky"}, {"pc_factor_mat_solver_type", "mumps"}}, true, false},
-      {"cholmod", "cholesky cholmod, aij",
-       {{"mat_type", "aij"}, {"pc_type", "cholesky"}, {"pc_factor_mat_solver_type", "cholmod"}}, true, true},
+      {"mumps",
+       "cholesky mumps, aij",
+       {{"mat_type", "aij"}, {"pc_type", "cholesky"}, {"pc_factor_mat_solver_type", "mumps"}},
+       true,
+       false},
+      {"cholmod",
+       "cholesky cholmod, aij",
+       {{"mat_type", "aij"}, {"pc_type", "cholesky"}, {"pc_factor_mat_solver_type", "cholmod"}},
+       true,
+       true},
   };
 }
 
@@ -125,7 +131,7 @@ struct CaseSpec {
   int n = 0;
   double phi = 0.0;  // of generate_configuration
   double drag = 1.0;
-  std::string tag;   // "main" or the hard-case name
+  std::string tag;               // "main" or the hard-case name
   double compress_to_gap = 0.0;  // > 0: compress affinely until the smallest reduced gap is this
 };
 
@@ -290,7 +296,9 @@ Measurement measure(PreparedCase& c, const Candidate& cand, const std::string& p
   hydro::ResistanceSystem sys(comm, prefix, options);
   const auto n_local = static_cast<PetscInt>(c.store.n_owned);
   sys.set_structure(n_local, static_cast<PetscInt>(c.domain->first_block()), c.structure);
-  auto assemble = [&] { hydro::assemble_resistance(sys, c.store, c.pair_states, c.domain->block_index(), c.model.drag); };
+  auto assemble = [&] {
+    hydro::assemble_resistance(sys, c.store, c.pair_states, c.domain->block_index(), c.model.drag);
+  };
 
   m.assembly_ms = std::numeric_limits<double>::infinity();
   for (int r = 0; r < s.reps; ++r) m.assembly_ms = std::min(m.assembly_ms, 1e3 * timed_max_over_ranks(comm, assemble));
@@ -300,7 +308,7 @@ Measurement measure(PreparedCase& c, const Candidate& cand, const std::string& p
   double spent = 0.0;
   try {
     for (int r = 0; r < s.reps; ++r) {
-      assemble();               // a fresh matrix, as in every real step: the PC is set up again
+      assemble();                        // a fresh matrix, as in every real step: the PC is set up again
       sys.solver().clear_warm_starts();  // zero initial guess: the cost of a cold solve
       hydro::SolveStats st;
       const double t = timed_max_over_ranks(comm, [&] { st = sys.solve(c.rhs.data(), x.data(), 0); });
@@ -339,9 +347,8 @@ std::string case_title(const PreparedCase& c, int ranks) {
   o << "### " << c.spec.tag << ": N=" << c.spec.n << " phi=" << fmt_g(c.phi_actual, 4) << " drag=" << fmt_g(c.spec.drag)
     << " ranks=" << ranks << "\n\n"
     << "matrix pairs " << c.matrix_pairs << ", lubricated " << c.lubricated << ", with h < 0.01: " << c.close_pairs
-    << ", smallest h " << fmt_g(c.min_gap) << "; dofs " << 6 * c.domain->global_particles()
-    << "; configuration " << fmt_ms(c.seconds_generate) << " s, domain+pairs " << fmt_ms(1e3 * c.seconds_domain)
-    << " ms\n\n"
+    << ", smallest h " << fmt_g(c.min_gap) << "; dofs " << 6 * c.domain->global_particles() << "; configuration "
+    << fmt_ms(c.seconds_generate) << " s, domain+pairs " << fmt_ms(1e3 * c.seconds_domain) << " ms\n\n"
     << "| PC (matrix) | its | true rel. residual | assembly ms | setup+solve ms | assembly+solve ms | reps | status |\n"
     << "|---|---|---|---|---|---|---|---|\n";
   return o.str();
@@ -353,8 +360,8 @@ std::string table_row(const Candidate& cand, const Measurement& m) {
   const bool skipped = m.status.rfind("skipped", 0) == 0;
   o << "| " << cand.label << " | " << (ok ? std::to_string(m.iterations) : "-") << " | "
     << (ok ? fmt_g(m.true_residual, 2) : "-") << " | " << (skipped ? "-" : fmt_ms(m.assembly_ms)) << " | "
-    << (ok ? fmt_ms(m.solve_ms) : "-") << " | " << (ok ? fmt_ms(m.assembly_ms + m.solve_ms) : "-") << " | "
-    << m.reps << " | " << m.status << " |\n";
+    << (ok ? fmt_ms(m.solve_ms) : "-") << " | " << (ok ? fmt_ms(m.assembly_ms + m.solve_ms) : "-") << " | " << m.reps
+    << " | " << m.status << " |\n";
   return o.str();
 }
 
@@ -429,10 +436,11 @@ int run(int argc, char** argv, MPI_Comm comm) {
   for (int k = 0; k < argc; ++k) command += (k ? " " : "") + std::string(argv[k]);
   std::ofstream csv;
   if (rank == 0) {
-    std::printf("## Resistance-solver benchmark\n\n- machine: %s\n- date: %s\n- ranks: %d\n- command: `%s`\n"
-                "- CG, rtol %g on the unpreconditioned residual, cap %d iterations, zero initial guess;\n"
-                "  times are wall-clock maxima over ranks, minimum over the repetitions\n\n",
-                s.machine.c_str(), s.date.c_str(), ranks, command.c_str(), s.rtol, s.max_it);
+    std::printf(
+        "## Resistance-solver benchmark\n\n- machine: %s\n- date: %s\n- ranks: %d\n- command: `%s`\n"
+        "- CG, rtol %g on the unpreconditioned residual, cap %d iterations, zero initial guess;\n"
+        "  times are wall-clock maxima over ranks, minimum over the repetitions\n\n",
+        s.machine.c_str(), s.date.c_str(), ranks, command.c_str(), s.rtol, s.max_it);
     if (!s.csv.empty()) {
       const bool fresh = !std::ifstream(s.csv).good();
       csv.open(s.csv, std::ios::app);

@@ -23,8 +23,8 @@ void check_owner_table(const parallel::ColumnGrid& grid, const std::vector<int>&
 
 }  // namespace
 
-std::vector<PartStats> part_statistics(const parallel::ColumnGrid& grid, const std::vector<int>& owners,
-                                       int nparts, const std::vector<Vec3>& positions, double h) {
+std::vector<PartStats> part_statistics(const parallel::ColumnGrid& grid, const std::vector<int>& owners, int nparts,
+                                       const std::vector<Vec3>& positions, double h) {
   check_owner_table(grid, owners, nparts);
   std::vector<PartStats> stats(nparts);
   for (int o : owners) ++stats[o].columns;

@@ -13,27 +13,27 @@
 namespace jamflow::bench {
 
 struct PartStats {
-  std::size_t owned = 0;    ///< particles in the part's columns
-  std::size_t ghosts = 0;   ///< particles of other parts the part receives
-  std::size_t sent = 0;     ///< copies of its own particles the part sends
-  std::size_t partners = 0; ///< parts it sends to or receives from (HaloPlan::partners)
-  std::size_t columns = 0;  ///< columns owned
+  std::size_t owned = 0;     ///< particles in the part's columns
+  std::size_t ghosts = 0;    ///< particles of other parts the part receives
+  std::size_t sent = 0;      ///< copies of its own particles the part sends
+  std::size_t partners = 0;  ///< parts it sends to or receives from (HaloPlan::partners)
+  std::size_t columns = 0;   ///< columns owned
 };
 
 /// Per-part statistics of an owner table (values in [0, nparts)) for the given positions
 /// and halo width h. Throws std::invalid_argument for a table of the wrong size or with
 /// owners outside [0, nparts).
-std::vector<PartStats> part_statistics(const parallel::ColumnGrid& grid, const std::vector<int>& owners,
-                                       int nparts, const std::vector<Vec3>& positions, double h);
+std::vector<PartStats> part_statistics(const parallel::ColumnGrid& grid, const std::vector<int>& owners, int nparts,
+                                       const std::vector<Vec3>& positions, double h);
 
 /// Aggregate quality of one decomposition.
 struct DecompositionQuality {
   int parts = 1;
   int columns = 1;
-  int empty_parts = 0;           ///< parts owning no particle
+  int empty_parts = 0;  ///< parts owning no particle
   double owned_mean = 0.0;
   std::size_t owned_max = 0;
-  double imbalance = 1.0;        ///< max/mean owned
+  double imbalance = 1.0;  ///< max/mean owned
   double ghosts_mean = 0.0;
   std::size_t ghosts_max = 0;
   double ghost_ratio = 0.0;      ///< total ghosts / total owned
@@ -42,7 +42,7 @@ struct DecompositionQuality {
   double partners_mean = 0.0;
   std::size_t partners_max = 0;
   std::size_t columns_min = 0, columns_max = 0;
-  int parts_seeing_all = 0;      ///< parts whose ghosts are every other particle
+  int parts_seeing_all = 0;  ///< parts whose ghosts are every other particle
 };
 DecompositionQuality summarize(const std::vector<PartStats>& parts, std::size_t n_particles, int columns);
 

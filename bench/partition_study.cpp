@@ -35,6 +35,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "benchmark_model.hpp"
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/hydro/assembly.hpp"
 #include "jamflow/hydro/resistance_system.hpp"
@@ -42,7 +43,6 @@
 #include "jamflow/pairs/pair_state.hpp"
 #include "jamflow/parallel/decomposition.hpp"
 #include "jamflow/particles/lfdem_format.hpp"
-#include "benchmark_model.hpp"
 
 namespace {
 // What this program measured when it was written (block Jacobi + ICC(0), a setup at every
@@ -65,8 +65,8 @@ using jamflow::Configuration;
 using jamflow::LeesEdwards;
 using jamflow::ParticleStore;
 
-#define CHK(call)                                                   \
-  do {                                                              \
+#define CHK(call)                                                           \
+  do {                                                                      \
     if ((call) != 0) throw std::runtime_error("PETSc call failed: " #call); \
   } while (0)
 
@@ -129,8 +129,8 @@ std::vector<int> metis_parts(const Graph& g, int n, bool weighted) {
   options[METIS_OPTION_SEED] = 20191;
   std::vector<idx_t> part(n, 0);
   std::vector<idx_t> xadj = g.xadj, adjncy = g.adjncy;
-  if (METIS_PartGraphKway(&nv, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, adjwgt.data(), &nparts,
-                          nullptr, nullptr, options, &objval, part.data()) != METIS_OK)
+  if (METIS_PartGraphKway(&nv, &ncon, xadj.data(), adjncy.data(), nullptr, nullptr, adjwgt.data(), &nparts, nullptr,
+                          nullptr, options, &objval, part.data()) != METIS_OK)
     throw std::runtime_error("METIS_PartGraphKway failed");
   return {part.begin(), part.end()};
 }
@@ -170,8 +170,8 @@ std::vector<int> pinned_parts(const Graph& g, const std::vector<int>& spatial, c
   METIS_SetDefaultOptions(options);
   options[METIS_OPTION_SEED] = 20191;
   std::vector<idx_t> part(nv, 0);
-  if (METIS_PartGraphKway(&nvt, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(), &np,
-                          nullptr, nullptr, options, &objval, part.data()) != METIS_OK)
+  if (METIS_PartGraphKway(&nvt, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, adjwgt.data(), &np, nullptr,
+                          nullptr, options, &objval, part.data()) != METIS_OK)
     throw std::runtime_error("METIS_PartGraphKway failed");
   std::vector<int> rank_of_part(nparts, -1);
   for (int r = 0; r < nparts; ++r) {
@@ -259,8 +259,8 @@ PetscInt solve_count(Mat A, const std::vector<PetscInt>& lens, const std::vector
       IS a = nullptr, b = nullptr;
       CHK(ISCreateGeneral(PETSC_COMM_SELF, static_cast<PetscInt>(overlap->subdomain[k].size()),
                           overlap->subdomain[k].data(), PETSC_COPY_VALUES, &a));
-      CHK(ISCreateGeneral(PETSC_COMM_SELF, static_cast<PetscInt>(overlap->local[k].size()),
-                          overlap->local[k].data(), PETSC_COPY_VALUES, &b));
+      CHK(ISCreateGeneral(PETSC_COMM_SELF, static_cast<PetscInt>(overlap->local[k].size()), overlap->local[k].data(),
+                          PETSC_COPY_VALUES, &b));
       is.push_back(a);
       is_local.push_back(b);
     }
@@ -438,7 +438,8 @@ int run(int argc, char** argv) {
 
   const Study s = prepare(config);
   std::printf("N = %d, %zu stored entries, rtol %g\n\n", s.n, s.triplets.values.size(), rtol);
-  std::printf("| partition | part sizes | pairs cut | cut coupling / total | CG its (flow rhs) | CG its (random rhs) |\n");
+  std::printf(
+      "| partition | part sizes | pairs cut | cut coupling / total | CG its (flow rhs) | CG its (random rhs) |\n");
   std::printf("|---|---|---|---|---|---|\n");
   auto row = [&](const char* name, const std::vector<int>& part, bool one) {
     const Outcome o = evaluate(s, part, one, rtol);
@@ -485,12 +486,12 @@ int run(int argc, char** argv) {
             ++extra;
           }
       }
-      for (auto [type, ksp, label] : {std::tuple{PC_ASM_BASIC, KSPCG, "basic asm, cg"},
-                                      std::tuple{PC_ASM_RESTRICT, KSPCG, "restricted asm, cg"},
-                                      std::tuple{PC_ASM_RESTRICT, KSPGMRES, "restricted asm, gmres"}}) {
+      for (auto [type, ksp, label] :
+           {std::tuple{PC_ASM_BASIC, KSPCG, "basic asm, cg"}, std::tuple{PC_ASM_RESTRICT, KSPCG, "restricted asm, cg"},
+            std::tuple{PC_ASM_RESTRICT, KSPGMRES, "restricted asm, gmres"}}) {
         const Outcome o = evaluate(s, spatial, false, rtol, &near_other, type, ksp);
-        std::printf("| columns + overlap %.1f (%ld rows), %s | %d (part 0 with overlap) | - | - | %d | %d |\n",
-                    width, extra, label, o.size0, static_cast<int>(o.its_flow), static_cast<int>(o.its_random));
+        std::printf("| columns + overlap %.1f (%ld rows), %s | %d (part 0 with overlap) | - | - | %d | %d |\n", width,
+                    extra, label, o.size0, static_cast<int>(o.its_flow), static_cast<int>(o.its_random));
         std::fflush(stdout);
       }
     }

@@ -4,10 +4,10 @@
 // and without the physics, and writes a CSV and a markdown report (bench/results/).
 //
 // Positions: generate_configuration (the engine's initial state) for N <= --generated-max
-// (default 200000: every default N), uniformly random positions in the same box above it (the box of a bidisperse 1:1.4,
-// equal-volume mix at the requested phi, method doc section 8).
-#include <CLI/CLI.hpp>
+// (default 200000: every default N), uniformly random positions in the same box above it (the box of a bidisperse
+// 1:1.4, equal-volume mix at the requested phi, method doc section 8).
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -102,11 +102,12 @@ void write_csv(const std::string& path, const std::vector<Row>& rows, const Opti
        "columns_min,columns_max,parts_seeing_all,cubic_ratio,square_column_ratio\n";
   for (const Row& r : rows) {
     const auto& q = r.q;
-    f << fmt::format("{},{},{:.4f},{},{},{},{},{},{:.2f},{},{:.4f},{:.2f},{},{:.4f},{:.4f},{:.4f},{:.2f},{},{},{},{},{:.4f},{:.4f}\n",
-                     r.n, opt.phi, r.box_length, r.source, opt.halo, q.columns, q.parts, q.empty_parts,
-                     q.owned_mean, q.owned_max, q.imbalance, q.ghosts_mean, q.ghosts_max, q.ghost_ratio,
-                     q.ghost_ratio_max, q.work_imbalance, q.partners_mean, q.partners_max, q.columns_min,
-                     q.columns_max, q.parts_seeing_all, r.cubic_ratio, r.square_ratio);
+    f << fmt::format(
+        "{},{},{:.4f},{},{},{},{},{},{:.2f},{},{:.4f},{:.2f},{},{:.4f},{:.4f},{:.4f},{:.2f},{},{},{},{},{:.4f},{:.4f}"
+        "\n",
+        r.n, opt.phi, r.box_length, r.source, opt.halo, q.columns, q.parts, q.empty_parts, q.owned_mean, q.owned_max,
+        q.imbalance, q.ghosts_mean, q.ghosts_max, q.ghost_ratio, q.ghost_ratio_max, q.work_imbalance, q.partners_mean,
+        q.partners_max, q.columns_min, q.columns_max, q.parts_seeing_all, r.cubic_ratio, r.square_ratio);
   }
 }
 
@@ -140,12 +141,13 @@ void write_reading(std::ofstream& f, const std::vector<Row>& rows, const std::ve
   // ((l+2h)/l)^3 > 2, i.e. l < 2h/(cbrt2 - 1).
   const double s_star = 2.0 * h / (std::sqrt(2.0) - 1.0), l_star = 2.0 * h / (std::cbrt(2.0) - 1.0);
   f << "## Reading\n\n"
-    << fmt::format("The halo is h = {} deep, about two column widths, on every side of a part in y and z "
-                   "(columns span x, so there is no halo in x). Even ideal square columns then carry more "
-                   "ghosts than owned particles once their side s < 2h/(sqrt2 - 1) = {:.1f}, i.e. P > (L/{:.1f})^2; "
-                   "ideal cubes only once l < 2h/(cbrt2 - 1) = {:.1f}, i.e. P > (L/{:.1f})^3. Columns have the "
-                   "smaller halo at small P (a 2-D surface instead of 3-D) and the larger one at large P.\n\n",
-                   h, s_star, s_star, l_star, l_star);
+    << fmt::format(
+           "The halo is h = {} deep, about two column widths, on every side of a part in y and z "
+           "(columns span x, so there is no halo in x). Even ideal square columns then carry more "
+           "ghosts than owned particles once their side s < 2h/(sqrt2 - 1) = {:.1f}, i.e. P > (L/{:.1f})^2; "
+           "ideal cubes only once l < 2h/(cbrt2 - 1) = {:.1f}, i.e. P > (L/{:.1f})^3. Columns have the "
+           "smaller halo at small P (a 2-D surface instead of 3-D) and the larger one at large P.\n\n",
+           h, s_star, s_star, l_star, l_star);
   for (const Sample& s : samples) {
     int columns = 0;
     for (const Row& r : rows)
@@ -154,14 +156,17 @@ void write_reading(std::ofstream& f, const std::vector<Row>& rows, const std::ve
     const int cheap = last_good_p(rows, s.n, [](const Row& r) { return r.q.ghost_ratio <= 1.0; });
     const int cubic_cheap = last_good_p(rows, s.n, [](const Row& r) { return r.cubic_ratio <= 1.0; });
     const int empty = first_p(rows, s.n, [](const Row& r) { return r.q.empty_parts > 0; });
-    f << fmt::format("- **N = {}** (L = {:.1f}, {} columns, {:.1f} particles per column): owned counts balanced "
-                     "within 10% up to P = {} ({:.0f} particles per rank); ghosts stay below the owned count up to "
-                     "P = {} (ideal cubes: up to P = {}).",
-                     s.n, s.box.lx, columns, static_cast<double>(s.n) / columns, balanced,
-                     static_cast<double>(s.n) / std::max(1, balanced), cheap, cubic_cheap);
+    f << fmt::format(
+        "- **N = {}** (L = {:.1f}, {} columns, {:.1f} particles per column): owned counts balanced "
+        "within 10% up to P = {} ({:.0f} particles per rank); ghosts stay below the owned count up to "
+        "P = {} (ideal cubes: up to P = {}).",
+        s.n, s.box.lx, columns, static_cast<double>(s.n) / columns, balanced,
+        static_cast<double>(s.n) / std::max(1, balanced), cheap, cubic_cheap);
     if (empty)
-      f << fmt::format(" From P = {} there are more ranks than columns ({}) and ranks sit empty: the "
-                       "decomposition cannot use them at all.", empty, columns);
+      f << fmt::format(
+          " From P = {} there are more ranks than columns ({}) and ranks sit empty: the "
+          "decomposition cannot use them at all.",
+          empty, columns);
     else
       f << fmt::format(" No rank is empty up to P = {} ({} columns).", opt.p_max, columns);
     f << "\n";
@@ -183,14 +188,15 @@ void write_markdown(const std::string& path, const std::vector<Row>& rows, const
   f << "# Column decomposition: predicted quality vs rank count\n\n"
     << "Generated by `jamflow_predict_decomposition` (bench/predict_decomposition.cpp); plot: "
        "`bench/plot_decomposition.py` -> `decomposition_prediction.png`. Do not edit by hand: rerun.\n\n"
-    << fmt::format("Setup: phi = {}, bidisperse 1:1.4 equal volume fractions, halo width h = {} "
-                   "(3.5 max lubrication range of a 1.4-1.4 pair + 0.4 skin = the Verlet list range "
-                   "Domain uses for ghosts), columns from `ColumnGrid::for_box(box, {})`, owners from "
-                   "`parallel::partition_columns` (METIS k-way on the periodic column graph, vertex "
-                   "weight = particles + 1, exactly as `Domain::distribute`), ghosts by the square rule "
-                   "of `ColumnDecomposition::ranks_near`. Partners = parts sent to or received from "
-                   "(as `HaloPlan::partners`). Whole scan took {:.1f} s.\n\n",
-                   opt.phi, opt.halo, opt.column_width, seconds);
+    << fmt::format(
+           "Setup: phi = {}, bidisperse 1:1.4 equal volume fractions, halo width h = {} "
+           "(3.5 max lubrication range of a 1.4-1.4 pair + 0.4 skin = the Verlet list range "
+           "Domain uses for ghosts), columns from `ColumnGrid::for_box(box, {})`, owners from "
+           "`parallel::partition_columns` (METIS k-way on the periodic column graph, vertex "
+           "weight = particles + 1, exactly as `Domain::distribute`), ghosts by the square rule "
+           "of `ColumnDecomposition::ranks_near`. Partners = parts sent to or received from "
+           "(as `HaloPlan::partners`). Whole scan took {:.1f} s.\n\n",
+           opt.phi, opt.halo, opt.column_width, seconds);
   f << "Reference ratios: `cubic` = ideal 3-D cubes ((l+2h)^3 - l^3)/l^3, l = L/P^(1/3); "
        "`square col` = ideal square x-columns ((s+2h)^2 - s^2)/s^2, s = L/P^(1/2) (both capped at "
        "P-1, the halo cannot exceed the rest of the box). `ghost/owned` = total ghosts / total owned "
@@ -208,11 +214,12 @@ void write_markdown(const std::string& path, const std::vector<Row>& rows, const
     for (const Row& r : rows) {
       if (r.n != s.n) continue;
       const auto& q = r.q;
-      f << fmt::format("| {} | {}-{} | {} | {:.1f} | {:.3f} | {:.1f} | {} | {:.2f} | {:.2f} | {:.3f} | {:.1f}/{} | "
-                       "{:.2f} | {:.2f} |\n",
-                       q.parts, q.columns_min, q.columns_max, q.empty_parts, q.owned_mean, q.imbalance,
-                       q.ghosts_mean, q.ghosts_max, q.ghost_ratio, q.ghost_ratio_max, q.work_imbalance,
-                       q.partners_mean, q.partners_max, r.cubic_ratio, r.square_ratio);
+      f << fmt::format(
+          "| {} | {}-{} | {} | {:.1f} | {:.3f} | {:.1f} | {} | {:.2f} | {:.2f} | {:.3f} | {:.1f}/{} | "
+          "{:.2f} | {:.2f} |\n",
+          q.parts, q.columns_min, q.columns_max, q.empty_parts, q.owned_mean, q.imbalance, q.ghosts_mean, q.ghosts_max,
+          q.ghost_ratio, q.ghost_ratio_max, q.work_imbalance, q.partners_mean, q.partners_max, r.cubic_ratio,
+          r.square_ratio);
     }
     f << "\n";
   }
@@ -270,8 +277,8 @@ int main(int argc, char** argv) {
       samples.push_back(make_sample(n, opt));
       samples.back().positions.shrink_to_fit();
       for (Row& r : predict(samples.back(), opt)) {
-        std::cout << fmt::format("N={:7d} P={:5d} imbalance={:.3f} ghost/owned={:.3f} partners max={} empty={}\n",
-                                 r.n, r.q.parts, r.q.imbalance, r.q.ghost_ratio, r.q.partners_max, r.q.empty_parts);
+        std::cout << fmt::format("N={:7d} P={:5d} imbalance={:.3f} ghost/owned={:.3f} partners max={} empty={}\n", r.n,
+                                 r.q.parts, r.q.imbalance, r.q.ghost_ratio, r.q.partners_max, r.q.empty_parts);
         rows.push_back(std::move(r));
       }
       samples.back().positions.clear();  // keep only the metadata

@@ -1,5 +1,6 @@
 // Tests of the decomposition predictor (bench/decomposition_predictor.hpp).
-// - parallel::owners_near (shared by the halo and the predictor) agrees with ColumnDecomposition::ranks_near (the code the real halo uses) for
+// - parallel::owners_near (shared by the halo and the predictor) agrees with ColumnDecomposition::ranks_near (the code
+// the real halo uses) for
 //   several 4-part owner tables on a 4-rank communicator (registered under mpiexec -np 4);
 // - owners_near agrees with a brute-force periodic interval-overlap test of every column;
 // - ghost / partner / column counts of a two-stripe split of a particle lattice equal the
@@ -168,11 +169,11 @@ TEST(Summarize, HandComputedAggregates) {
 }
 
 TEST(IdealHaloRatios, HandComputedValues) {
-  EXPECT_DOUBLE_EQ(bench::cubic_halo_ratio(20.0, 1, 1.0), 0.0);              // one part: no halo
-  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 8, 1.0), 0.728, 1e-12);          // (12^3 - 10^3) / 10^3
-  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 1000, 3.9), 116.649, 1e-9);      // (9.8^3 - 2^3) / 2^3
-  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 1000, 10.0), 999.0, 1e-9);       // l + 2h > L: P - 1
-  EXPECT_NEAR(bench::square_column_halo_ratio(20.0, 4, 1.0), 0.44, 1e-12);  // (12^2 - 10^2) / 10^2
+  EXPECT_DOUBLE_EQ(bench::cubic_halo_ratio(20.0, 1, 1.0), 0.0);               // one part: no halo
+  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 8, 1.0), 0.728, 1e-12);           // (12^3 - 10^3) / 10^3
+  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 1000, 3.9), 116.649, 1e-9);       // (9.8^3 - 2^3) / 2^3
+  EXPECT_NEAR(bench::cubic_halo_ratio(20.0, 1000, 10.0), 999.0, 1e-9);        // l + 2h > L: P - 1
+  EXPECT_NEAR(bench::square_column_halo_ratio(20.0, 4, 1.0), 0.44, 1e-12);    // (12^2 - 10^2) / 10^2
   EXPECT_NEAR(bench::square_column_halo_ratio(20.0, 100, 3.9), 23.01, 1e-9);  // (9.8^2 - 2^2) / 2^2
   EXPECT_NEAR(bench::square_column_halo_ratio(20.0, 100, 10.0), 99.0, 1e-9);  // saturated: P - 1
 }

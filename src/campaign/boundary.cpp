@@ -32,10 +32,10 @@ struct Probe {
   double stress = 0.0;
   std::int64_t seed = 0;
   std::string folder;
-  std::optional<std::size_t> source;  ///< the probe whose final configuration it starts from
-  std::string state;                  ///< summary.json "state" once finished
-  bool reused = false;                ///< finished before this invocation
-  std::optional<double> wall_seconds; ///< the run's own, from its summary.json
+  std::optional<std::size_t> source;   ///< the probe whose final configuration it starts from
+  std::string state;                   ///< summary.json "state" once finished
+  bool reused = false;                 ///< finished before this invocation
+  std::optional<double> wall_seconds;  ///< the run's own, from its summary.json
 };
 
 /// Everything the search needs, validated before any probe runs.
@@ -56,9 +56,7 @@ std::string toml_stress(double stress) {
 std::string stress_set(double stress) { return "shear.stress=" + toml_stress(stress); }
 std::string seed_set(std::int64_t seed) { return "particles.seed=" + std::to_string(seed); }
 
-std::string folder_of(double stress, std::int64_t seed) {
-  return stress_text(stress) + "_seed" + std::to_string(seed);
-}
+std::string folder_of(double stress, std::int64_t seed) { return stress_text(stress) + "_seed" + std::to_string(seed); }
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -109,7 +107,8 @@ std::vector<std::int64_t> seeds_of(const BoundaryOptions& o, const config::Scene
   // Seeds only choose generated configurations; with a given one every seed runs the same.
   if (seen.size() > 1 && !base.particles.configuration.empty())
     bad("--seeds: " + std::to_string(seen.size()) + " seeds with particles.configuration = '" +
-        base.particles.configuration + "' would run the same start each time; allowed: one seed, or a generated configuration");
+        base.particles.configuration +
+        "' would run the same start each time; allowed: one seed, or a generated configuration");
   return seen;
 }
 
@@ -298,8 +297,11 @@ json stresses_json(const std::vector<Probe>& probes, const std::map<double, Stre
     json states = json::object();
     for (const Probe& p : probes)
       if (p.stress == stress) states[std::to_string(p.seed)] = p.state;
-    list.push_back({{"stress", stress}, {"flows", v.flows()}, {"side", to_string(v.side())},
-                    {"unanimous", v.unanimous()}, {"states", states}});
+    list.push_back({{"stress", stress},
+                    {"flows", v.flows()},
+                    {"side", to_string(v.side())},
+                    {"unanimous", v.unanimous()},
+                    {"states", states}});
   }
   return list;
 }
@@ -376,8 +378,8 @@ std::string result_line(const std::string& name, const BoundaryResult& r, const 
   }
 }
 
-void print_results(const Search& s, const SearchPlan& plan, const std::vector<Probe>& probes,
-                   const Progress& progress, std::ostream& out) {
+void print_results(const Search& s, const SearchPlan& plan, const std::vector<Probe>& probes, const Progress& progress,
+                   std::ostream& out) {
   if (plan.yield) out << result_line("yield", *plan.yield, s) << '\n';
   if (plan.jam) out << result_line("jam", *plan.jam, s) << '\n';
   for (const auto& a : anomalies_of(s, plan, probes)) out << "boundary: not monotone: " << a << '\n';
@@ -444,7 +446,8 @@ int search(const Search& s, std::ostream& out, std::ostream& err) {
     const std::size_t first = probes.size();
     add_probes(s, plan.next, probes);
     progress.failures = run_batch(s, probes, first, runner_log, progress);
-    for (std::size_t i = first; i < probes.size() && !s.options.quiet; ++i) out << probe_line(probes, probes[i]) << '\n';
+    for (std::size_t i = first; i < probes.size() && !s.options.quiet; ++i)
+      out << probe_line(probes, probes[i]) << '\n';
     out.flush();
     if (!progress.failures.empty()) {
       progress.status = "failed";

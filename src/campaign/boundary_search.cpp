@@ -76,10 +76,10 @@ bool does_not_flow(const StressVerdict& v) { return !v.flows(); }
 struct Bracket {
   enum class Outcome { waiting, whole_range_above, whole_range_below, flowing_found, no_window, budget };
   Outcome outcome = Outcome::waiting;
-  double lo = 0.0, hi = 0.0;    ///< below / above the window (or the range ends)
-  double flowing = 0.0;         ///< a flowing stress, when flowing_found
+  double lo = 0.0, hi = 0.0;  ///< below / above the window (or the range ends)
+  double flowing = 0.0;       ///< a flowing stress, when flowing_found
   bool from_flows = false, to_flows = false;
-  std::vector<double> used;     ///< the stresses it probed, in order
+  std::vector<double> used;  ///< the stresses it probed, in order
 };
 
 /// Phase 1: probes both ends, then bisects between an unyielded `from` and a shear-jammed
@@ -143,10 +143,8 @@ BoundaryResult shared_result(const Bracket& b, const SearchSettings& s) {
       return with_interval(BoundaryStatus::below_range, std::nullopt, s.from, b.used);
     case Bracket::Outcome::whole_range_below:
       return with_interval(BoundaryStatus::above_range, s.to, std::nullopt, b.used);
-    case Bracket::Outcome::no_window:
-      return with_interval(BoundaryStatus::no_flowing_window, b.lo, b.hi, b.used);
-    case Bracket::Outcome::budget:
-      return with_interval(BoundaryStatus::budget, b.lo, b.hi, b.used);
+    case Bracket::Outcome::no_window: return with_interval(BoundaryStatus::no_flowing_window, b.lo, b.hi, b.used);
+    case Bracket::Outcome::budget: return with_interval(BoundaryStatus::budget, b.lo, b.hi, b.used);
     default:  // still bracketing; before both ends are known there is no interval yet
       if (b.used.empty()) return with_interval(BoundaryStatus::searching, std::nullopt, std::nullopt, b.used);
       return with_interval(BoundaryStatus::searching, b.lo, b.hi, b.used);
@@ -186,9 +184,12 @@ std::string to_string(Side s) {
 }
 
 void StressVerdict::add(FlowState s) {
-  if (s == FlowState::unyielded) ++unyielded;
-  else if (s == FlowState::flowing) ++flowing;
-  else ++shear_jammed;
+  if (s == FlowState::unyielded)
+    ++unyielded;
+  else if (s == FlowState::flowing)
+    ++flowing;
+  else
+    ++shear_jammed;
 }
 
 Side StressVerdict::side() const {
@@ -276,8 +277,8 @@ std::vector<std::string> order_inversions(std::vector<std::pair<double, Side>> s
   std::vector<std::string> out;
   for (std::size_t k = 1; k < sides.size(); ++k)
     if (sides[k].second < sides[k - 1].second)
-      out.push_back(who + ": " + to_string(sides[k - 1].second) + " at " + stress_text(sides[k - 1].first) +
-                    " but " + to_string(sides[k].second) + " at " + stress_text(sides[k].first) + " above it");
+      out.push_back(who + ": " + to_string(sides[k - 1].second) + " at " + stress_text(sides[k - 1].first) + " but " +
+                    to_string(sides[k].second) + " at " + stress_text(sides[k].first) + " above it");
   return out;
 }
 
@@ -290,7 +291,8 @@ std::string stress_text(double stress) {
   int digits = 1;
   while (digits < 17 && std::strtod(g(digits, stress).c_str(), nullptr) != stress) ++digits;
   // Enough digits for the integer part, so that 100 reads "100", not "1e+02" (folder names).
-  const int integer_digits = std::fabs(stress) >= 1.0 ? static_cast<int>(std::floor(std::log10(std::fabs(stress)))) + 1 : 0;
+  const int integer_digits = std::fabs(stress) >= 1.0 ? static_cast<int>(std::floor(std::log10(std::fabs(stress)))) + 1
+                                                      : 0;
   return g(std::max(digits, std::min(integer_digits, 17)), stress);
 }
 

@@ -78,8 +78,8 @@ std::string g(double v) {
 }
 
 /// The figures of docs/model.md section 6 that a campaign table supports.
-bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scenes,
-                const std::string& out_dir, bool have_fit, std::ostream& out) {
+bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scenes, const std::string& out_dir,
+                bool have_fit, std::ostream& out) {
   const std::string python = o.python.empty() ? JAMFLOW_PYTHON_DEFAULT : o.python;
   const fs::path tools = o.tools_dir.empty() ? data_dir("tools") : o.tools_dir;
   if (tools.empty()) {
@@ -99,11 +99,14 @@ bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scen
   }
   std::vector<std::vector<std::string>> jobs;
   auto tool = [&](const char* script) { return (tools / script).string(); };
-  std::vector<std::string> flow = {python, tool("plot_flow_curves.py"), "--table", table, "--x", "stress",
-                                   "--out", (plots / "flow_curves_stress.png").string()};
+  std::vector<std::string> flow = {python,    tool("plot_flow_curves.py"),
+                                   "--table", table,
+                                   "--x",     "stress",
+                                   "--out",   (plots / "flow_curves_stress.png").string()};
   if (have_fit) flow.insert(flow.end(), {"--predictions", (fs::path(out_dir) / "fit" / "predictions.csv").string()});
   jobs.push_back(flow);
-  jobs.push_back({python, tool("plot_viscosity_rate.py"), "--table", table, "--out", (plots / "viscosity_rate.png").string()});
+  jobs.push_back(
+      {python, tool("plot_viscosity_rate.py"), "--table", table, "--out", (plots / "viscosity_rate.png").string()});
   jobs.push_back({python, tool("plot_n2_rate.py"), "--table", table, "--out", (plots / "n2_rate.png").string()});
   if (have_fit) {
     for (double fa : attractions) {
@@ -111,8 +114,8 @@ bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scen
         jobs.push_back({python, tool("plot_hb_parameters.py"), "--fit", fit, "--FA", g(fa), "--out",
                         (plots / ("hb_parameters_FA" + g(fa) + ".png")).string()});
       for (double phi : phis)
-        jobs.push_back({python, tool("plot_contributions.py"), "--table", table, "--fit", fit, "--phi", g(phi),
-                        "--FA", g(fa), "--out", (plots / ("contributions_phi" + g(phi) + "_FA" + g(fa) + ".png")).string()});
+        jobs.push_back({python, tool("plot_contributions.py"), "--table", table, "--fit", fit, "--phi", g(phi), "--FA",
+                        g(fa), "--out", (plots / ("contributions_phi" + g(phi) + "_FA" + g(fa) + ".png")).string()});
     }
   }
   bool ok = true;
@@ -127,8 +130,7 @@ bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scen
 
 /// collect (finished points) -> <out>/table.csv; then fit and plots when asked.
 int post_process(const CampaignOptions& o, const CampaignSpec& spec, const std::vector<Point>& points,
-                 const std::vector<config::Scene>& scenes, bool all_finished, std::ostream& out,
-                 std::ostream& err) {
+                 const std::vector<config::Scene>& scenes, bool all_finished, std::ostream& out, std::ostream& err) {
   std::vector<std::string> dirs;
   for (const auto& p : points)
     if (start_mode(run_dir(spec, p)) == StartMode::skip) dirs.push_back(run_dir(spec, p));
@@ -188,17 +190,19 @@ int campaign_command(const CampaignOptions& o) {
     ro.progress = &out;
     if (o.jobs < 1) throw CampaignError("campaign: --jobs " + std::to_string(o.jobs) + ": too small; allowed: >= 1");
     if (o.ranks_per_job < 1)
-      throw CampaignError("campaign: --ranks-per-job " + std::to_string(o.ranks_per_job) + ": too small; allowed: >= 1");
+      throw CampaignError("campaign: --ranks-per-job " + std::to_string(o.ranks_per_job) +
+                          ": too small; allowed: >= 1");
 
     if (!o.emit.empty()) {
       const EmitKind kind = parse_emit_kind(o.emit);
       if (o.emit_out.empty()) throw CampaignError("campaign: --out: missing; allowed: a folder for the job files");
       const std::string templates = o.templates_dir.empty() ? data_dir("job-templates") : o.templates_dir;
       if (templates.empty() && spec.cluster.templates_dir.empty())
-        throw CampaignError("campaign: --emit: jamflow's job-templates/ folder not found next to the executable"
-                            " (" JAMFLOW_DATA_RELDIR "/job-templates); set JAMFLOW_DATA_DIR or [cluster] templates");
-      const std::string script = emit_job(spec, points, scenes, kind, o.emit_out, o.jamflow_executable,
-                                          o.ranks_per_job, templates);
+        throw CampaignError(
+            "campaign: --emit: jamflow's job-templates/ folder not found next to the executable"
+            " (" JAMFLOW_DATA_RELDIR "/job-templates); set JAMFLOW_DATA_DIR or [cluster] templates");
+      const std::string script = emit_job(spec, points, scenes, kind, o.emit_out, o.jamflow_executable, o.ranks_per_job,
+                                          templates);
       out << "campaign " << spec.name << ": " << points.size() << " points in " << task_count(points)
           << " tasks; wrote " << script << " and " << (fs::path(o.emit_out) / "points.txt").string() << '\n';
       return 0;

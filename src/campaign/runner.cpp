@@ -55,11 +55,20 @@ std::string format_duration(double seconds) {
 /// a singleton: `jamflow` itself may have initialised MPI). A child mpirun that inherits
 /// them believes it is part of our job and fails, so they are not passed on.
 bool is_launch_variable(const std::string& entry) {
-  static const char* const prefixes[] = {
-      "PMIX_",          "OMPI_COMM_WORLD_", "OMPI_MCA_ess",       "OMPI_MCA_orte_",
-      "OMPI_MCA_pmix",  "OMPI_APP_CTX_",    "OMPI_COMMAND=",      "OMPI_ARGV=",
-      "OMPI_FIRST_RANKS=", "OMPI_UNIVERSE_SIZE=", "OMPI_NUM_APP_CTX=", "OMPI_FILE_LOCATION=",
-      "OMPI_MCA_initial_wdir=", "OMPI_MCA_shmem_RUNTIME_QUERY_hint="};
+  static const char* const prefixes[] = {"PMIX_",
+                                         "OMPI_COMM_WORLD_",
+                                         "OMPI_MCA_ess",
+                                         "OMPI_MCA_orte_",
+                                         "OMPI_MCA_pmix",
+                                         "OMPI_APP_CTX_",
+                                         "OMPI_COMMAND=",
+                                         "OMPI_ARGV=",
+                                         "OMPI_FIRST_RANKS=",
+                                         "OMPI_UNIVERSE_SIZE=",
+                                         "OMPI_NUM_APP_CTX=",
+                                         "OMPI_FILE_LOCATION=",
+                                         "OMPI_MCA_initial_wdir=",
+                                         "OMPI_MCA_shmem_RUNTIME_QUERY_hint="};
   for (const char* p : prefixes)
     if (entry.rfind(p, 0) == 0) return true;
   return false;
@@ -125,10 +134,10 @@ struct Running {
 
 class Pool {
  public:
-  Pool(const CampaignSpec& spec, const std::vector<Point>& points,
-       const std::vector<config::Scene>& scenes, const RunnerOptions& opts)
-      : spec_(spec), points_(points), scenes_(scenes), opts_(opts),
-        out_(opts.progress ? *opts.progress : std::cout), status_(points.size()) {}
+  Pool(const CampaignSpec& spec, const std::vector<Point>& points, const std::vector<config::Scene>& scenes,
+       const RunnerOptions& opts)
+      : spec_(spec), points_(points), scenes_(scenes), opts_(opts), out_(opts.progress ? *opts.progress : std::cout),
+        status_(points.size()) {}
 
   RunReport run() {
     io::ensure_directory(spec_.out_dir);
@@ -149,8 +158,7 @@ class Pool {
       launch_ready();
       if (running_.empty()) break;
       if (!reap()) std::this_thread::sleep_for(std::chrono::duration<double>(opts_.poll_interval_s));
-      if (Clock::now() - last_progress_ > std::chrono::duration<double>(opts_.progress_interval_s))
-        progress_line();
+      if (Clock::now() - last_progress_ > std::chrono::duration<double>(opts_.progress_interval_s)) progress_line();
     }
     block_dependents();
     write_status();
@@ -278,19 +286,20 @@ class Pool {
       write_status();
     } else if (code == kExitFinished) {
       finish_with(i, PointState::failed, "exit 0 but no summary.json");
-    } else if (code == kExitWallLimit && s.attempts <= opts_.max_restarts &&
-               start_mode(dir) == StartMode::restart) {
+    } else if (code == kExitWallLimit && s.attempts <= opts_.max_restarts && start_mode(dir) == StartMode::restart) {
       s.state = PointState::pending;  // restarted from its checkpoint by the next launch
       s.message = "stopped by its wall-clock limit; restarting";
       write_status();
     } else if (code == kExitWallLimit) {
       finish_with(i, PointState::stopped, "stopped by its wall-clock limit (exit 4); rerun the campaign to continue");
     } else {
-      const std::string why = code == kExitBadInput ? "bad input" : code == kExitRunFailed ? "run failed"
-                              : code > 128 ? "killed by signal " + std::to_string(code - 128) : "error";
+      const std::string why = code == kExitBadInput    ? "bad input"
+                              : code == kExitRunFailed ? "run failed"
+                              : code > 128             ? "killed by signal " + std::to_string(code - 128)
+                                                       : "error";
       const std::string last = last_line_of(log);
-      finish_with(i, PointState::failed, why + " (exit " + std::to_string(code) + ")" +
-                                             (last.empty() ? "" : ": " + last) + " [" + log + "]");
+      finish_with(i, PointState::failed,
+                  why + " (exit " + std::to_string(code) + ")" + (last.empty() ? "" : ": " + last) + " [" + log + "]");
     }
     progress_line();
   }
@@ -306,10 +315,11 @@ class Pool {
     const double elapsed = std::chrono::duration<double>(last_progress_ - start_).count();
     const std::size_t left = points_.size() - finished - failed - other;
     std::string eta = "--";
-    if (finished_now_ > 0) eta = format_duration(elapsed / static_cast<double>(finished_now_) * static_cast<double>(left));
+    if (finished_now_ > 0)
+      eta = format_duration(elapsed / static_cast<double>(finished_now_) * static_cast<double>(left));
     if (left == 0) eta = "0:00:00";
-    out_ << "campaign " << spec_.name << ": " << finished << "/" << points_.size() << " done, "
-         << running_.size() << " running, " << failed << " failed";
+    out_ << "campaign " << spec_.name << ": " << finished << "/" << points_.size() << " done, " << running_.size()
+         << " running, " << failed << " failed";
     if (other) out_ << ", " << other << " stopped/blocked";
     out_ << ", elapsed " << format_duration(elapsed) << ", ETA " << eta << std::endl;
   }
@@ -374,9 +384,8 @@ std::string run_dir(const CampaignSpec& spec, const Point& point) {
   return (fs::path(spec.out_dir) / point.folder).string();
 }
 
-std::vector<std::string> point_command(const CampaignSpec& spec, const std::vector<Point>& points,
-                                       std::size_t index, StartMode mode, const RunnerOptions& opts,
-                                       std::optional<std::size_t> source) {
+std::vector<std::string> point_command(const CampaignSpec& spec, const std::vector<Point>& points, std::size_t index,
+                                       StartMode mode, const RunnerOptions& opts, std::optional<std::size_t> source) {
   std::vector<std::string> argv;
   if (!opts.mpirun.empty()) {
     argv.push_back(opts.mpirun);
@@ -404,13 +413,14 @@ std::vector<std::string> point_command(const CampaignSpec& spec, const std::vect
 
 RunReport run_points(const CampaignSpec& spec, const std::vector<Point>& points,
                      const std::vector<config::Scene>& scenes, const RunnerOptions& opts) {
-  if (opts.jobs < 1) throw CampaignError("campaign: --jobs " + std::to_string(opts.jobs) + ": too small; allowed: >= 1");
+  if (opts.jobs < 1)
+    throw CampaignError("campaign: --jobs " + std::to_string(opts.jobs) + ": too small; allowed: >= 1");
   if (opts.ranks_per_job < 1)
-    throw CampaignError("campaign: --ranks-per-job " + std::to_string(opts.ranks_per_job) + ": too small; allowed: >= 1");
+    throw CampaignError("campaign: --ranks-per-job " + std::to_string(opts.ranks_per_job) +
+                        ": too small; allowed: >= 1");
   if (opts.jamflow_executable.empty())
     throw CampaignError("campaign: jamflow executable: empty path; allowed: the path of jamflow");
-  if (scenes.size() != points.size())
-    throw CampaignError("campaign: internal: one validated scene per point expected");
+  if (scenes.size() != points.size()) throw CampaignError("campaign: internal: one validated scene per point expected");
   Pool pool(spec, points, scenes, opts);
   return pool.run();
 }

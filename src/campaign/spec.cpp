@@ -17,8 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void fail(const std::string& where, const std::string& problem,
-                       const std::string& allowed) {
+[[noreturn]] void fail(const std::string& where, const std::string& problem, const std::string& allowed) {
   throw CampaignError("campaign: " + where + ": " + problem + "; allowed: " + allowed);
 }
 
@@ -44,12 +43,18 @@ struct AliasEntry {
 // keys without an entry come after these and before the shear entries, which stay last so
 // that the points of one flow curve are consecutive.
 constexpr AliasEntry kAliases[] = {
-    {"particles.volume_fraction", "phi"}, {"attraction.contact_force", "FA"},
-    {"particles.count", "N"},             {"particles.seed", "seed"},
-    {"contact.friction", "mu"},           {"particles.size_ratio", "ratio"},
-    {"repulsion.debye_length", "lambda"}, {"attraction.smoothing", "H"},
-    {"contact.kn", "kn"},                 {"shear.strain", "strain"},
-    {"shear.rate", "rate"},               {"shear.stress", "stress"},
+    {"particles.volume_fraction", "phi"},
+    {"attraction.contact_force", "FA"},
+    {"particles.count", "N"},
+    {"particles.seed", "seed"},
+    {"contact.friction", "mu"},
+    {"particles.size_ratio", "ratio"},
+    {"repulsion.debye_length", "lambda"},
+    {"attraction.smoothing", "H"},
+    {"contact.kn", "kn"},
+    {"shear.strain", "strain"},
+    {"shear.rate", "rate"},
+    {"shear.stress", "stress"},
 };
 constexpr std::size_t kFirstShearAlias = 10;  // index of "shear.rate" in kAliases
 
@@ -149,8 +154,8 @@ std::vector<SweepValue> range_values(const toml::table& t, const std::string& wh
                                   : "{ from, to, points in [1, 10000] }";
   for (const auto& [k, _] : t) {
     const std::string name(k.str());
-    const bool known = name == "points" || (log ? (name == "log_from" || name == "log_to")
-                                                : (name == "from" || name == "to"));
+    const bool known = name == "points" ||
+                       (log ? (name == "log_from" || name == "log_to") : (name == "from" || name == "to"));
     if (!known) fail(where + "." + name, "unknown range key", allowed);
   }
   const double a = number_in(t, log ? "log_from" : "from", where);
@@ -177,8 +182,8 @@ std::vector<SweepValue> range_values(const toml::table& t, const std::string& wh
 }
 
 bool is_range_table(const toml::table& t) {
-  return t.contains("log_from") || t.contains("log_to") || t.contains("from") ||
-         t.contains("to") || t.contains("points");
+  return t.contains("log_from") || t.contains("log_to") || t.contains("from") || t.contains("to") ||
+         t.contains("points");
 }
 
 /// Number labels with %g; if two values of the axis would share a label, the precision
@@ -222,8 +227,7 @@ Axis parse_axis(const std::string& key, const toml::node& node) {
 
 /// [sweep] and [fixed] accept both quoted keys ("shear.stress" = ...) and sub-tables
 /// ([sweep.shear] stress = ... , or unquoted dotted keys): both flatten to "section.key".
-std::vector<std::pair<std::string, const toml::node*>> flatten(const toml::table& table,
-                                                              const std::string& where) {
+std::vector<std::pair<std::string, const toml::node*>> flatten(const toml::table& table, const std::string& where) {
   std::vector<std::pair<std::string, const toml::node*>> out;
   for (const auto& [k, node] : table) {
     const std::string name(k.str());
@@ -247,8 +251,8 @@ const toml::table* table_in(const toml::table& root, const char* name) {
   return n->as_table();
 }
 
-std::string string_in(const toml::table& t, const std::string& section, const char* key,
-                      bool required, const std::string& fallback = "") {
+std::string string_in(const toml::table& t, const std::string& section, const char* key, bool required,
+                      const std::string& fallback = "") {
   const toml::node* n = t.get(key);
   if (!n) {
     if (required) fail(section + "." + key, "missing", "a string");
@@ -258,8 +262,7 @@ std::string string_in(const toml::table& t, const std::string& section, const ch
   return n->as_string()->get();
 }
 
-void check_keys(const toml::table& t, const std::string& section,
-                const std::vector<std::string>& allowed) {
+void check_keys(const toml::table& t, const std::string& section, const std::vector<std::string>& allowed) {
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
   for (const auto& [k, _] : t)
@@ -268,15 +271,16 @@ void check_keys(const toml::table& t, const std::string& section,
 }
 
 ClusterSettings parse_cluster(const toml::table& t, const fs::path& campaign_dir) {
-  check_keys(t, "cluster", {"nodes", "time", "partition", "account", "queue", "modules",
-                            "launcher", "max_concurrent", "templates"});
+  check_keys(t, "cluster",
+             {"nodes", "time", "partition", "account", "queue", "modules", "launcher", "max_concurrent", "templates"});
   ClusterSettings c;
   if (const toml::node* n = t.get("nodes")) {
     if (!n->is_integer() || n->as_integer()->get() < 1) fail("cluster.nodes", "expected an integer >= 1", ">= 1");
     c.nodes = static_cast<int>(n->as_integer()->get());
   }
   if (const toml::node* n = t.get("max_concurrent")) {
-    if (!n->is_integer() || n->as_integer()->get() < 0) fail("cluster.max_concurrent", "expected an integer >= 0", ">= 0");
+    if (!n->is_integer() || n->as_integer()->get() < 0)
+      fail("cluster.max_concurrent", "expected an integer >= 0", ">= 0");
     c.max_concurrent = static_cast<int>(n->as_integer()->get());
   }
   c.time = string_in(t, "cluster", "time", false, c.time);
@@ -348,8 +352,8 @@ CampaignSpec campaign_from_string(const std::string& text, const std::string& ca
   } catch (const toml::parse_error& e) {
     std::string msg(e.description());
     std::replace(msg.begin(), msg.end(), '\n', ' ');
-    throw CampaignError("campaign: " + campaign_file + ":" + std::to_string(e.source().begin.line) +
-                        ":" + std::to_string(e.source().begin.column) + ": " + msg);
+    throw CampaignError("campaign: " + campaign_file + ":" + std::to_string(e.source().begin.line) + ":" +
+                        std::to_string(e.source().begin.column) + ": " + msg);
   }
   check_keys(root, "campaign file", {"campaign", "sweep", "fixed", "options", "cluster"});
   CampaignSpec spec;
@@ -360,15 +364,17 @@ CampaignSpec campaign_from_string(const std::string& text, const std::string& ca
   if (!head) fail("campaign", "missing [campaign] table", "[campaign] with name and base");
   check_keys(*head, "campaign", {"name", "base", "out"});
   spec.name = string_in(*head, "campaign", "name", true);
-  if (spec.name.empty() || spec.name.find_first_not_of(
-          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._+-") != std::string::npos)
+  if (spec.name.empty() ||
+      spec.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._+-") !=
+          std::string::npos)
     fail("campaign.name", "'" + spec.name + "' is not a plain name", "letters, digits, '.', '_', '+', '-'");
   spec.base_scene = fs::absolute(dir / string_in(*head, "campaign", "base", true)).lexically_normal().string();
   std::error_code ec;
   if (!fs::is_regular_file(spec.base_scene, ec))
-    fail("campaign.base", "file '" + spec.base_scene + "' does not exist", "a scene file, relative to the campaign file");
-  spec.out_dir = fs::absolute(dir / string_in(*head, "campaign", "out", false, "runs/" + spec.name))
-                     .lexically_normal().string();
+    fail("campaign.base", "file '" + spec.base_scene + "' does not exist",
+         "a scene file, relative to the campaign file");
+  spec.out_dir =
+      fs::absolute(dir / string_in(*head, "campaign", "out", false, "runs/" + spec.name)).lexically_normal().string();
 
   if (const toml::table* sweep = table_in(root, "sweep"))
     for (const auto& [key, node] : flatten(*sweep, "sweep")) spec.axes.push_back(parse_axis(key, *node));
@@ -400,14 +406,18 @@ CampaignSpec campaign_from_string(const std::string& text, const std::string& ca
       const std::string allowed = "\"previous\", \"last_flowing\"";
       if (!n->is_string()) fail("options.continue_from", "expected a string, got " + describe(*n), allowed);
       const std::string v = n->as_string()->get();
-      if (v == "previous") spec.continue_from = ContinueFrom::previous;
-      else if (v == "last_flowing") spec.continue_from = ContinueFrom::last_flowing;
-      else fail("options.continue_from", "unknown value \"" + v + "\"", allowed);
+      if (v == "previous")
+        spec.continue_from = ContinueFrom::previous;
+      else if (v == "last_flowing")
+        spec.continue_from = ContinueFrom::last_flowing;
+      else
+        fail("options.continue_from", "unknown value \"" + v + "\"", allowed);
       if (!spec.continuation) fail("options.continue_from", "needs continuation = true", "continuation = true");
     }
   }
   if (spec.continuation) {
-    auto stress = std::find_if(spec.axes.begin(), spec.axes.end(), [](const Axis& a) { return a.key == "shear.stress"; });
+    auto stress = std::find_if(spec.axes.begin(), spec.axes.end(),
+                               [](const Axis& a) { return a.key == "shear.stress"; });
     if (stress == spec.axes.end())
       fail("options.continuation", "needs a shear.stress axis in [sweep]", "false without a stress sweep");
     for (const auto& a : spec.axes)
@@ -420,9 +430,7 @@ CampaignSpec campaign_from_string(const std::string& text, const std::string& ca
   return spec;
 }
 
-CampaignSpec load_campaign(const std::string& path) {
-  return campaign_from_string(read_text(path), path);
-}
+CampaignSpec load_campaign(const std::string& path) { return campaign_from_string(read_text(path), path); }
 
 std::vector<Point> expand_points(const CampaignSpec& spec) {
   std::size_t total = 1;
@@ -454,8 +462,7 @@ std::vector<Point> expand_points(const CampaignSpec& spec) {
 }
 
 std::optional<std::size_t> continuation_source(const CampaignSpec& spec, const std::vector<Point>& points,
-                                               std::size_t index,
-                                               const std::vector<std::string>& flow_states) {
+                                               std::size_t index, const std::vector<std::string>& flow_states) {
   std::optional<std::size_t> k = points.at(index).previous;
   if (spec.continue_from == ContinueFrom::previous) return k;
   // A lower point that arrested (shear_jammed, unyielded) would hand its arrest upward; the

@@ -93,8 +93,7 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
   std::string out = text;
   for (const auto& [name, value] : variables) {
     const std::string placeholder = "@" + name + "@";
-    for (std::size_t at = out.find(placeholder); at != std::string::npos;
-         at = out.find(placeholder, at + value.size()))
+    for (std::size_t at = out.find(placeholder); at != std::string::npos; at = out.find(placeholder, at + value.size()))
       out.replace(at, placeholder.size(), value);
   }
   std::smatch left;
@@ -104,11 +103,9 @@ std::string substitute(const std::string& text, const std::map<std::string, std:
   return out;
 }
 
-std::map<std::string, std::string> template_variables(const CampaignSpec& spec,
-                                                      const std::vector<Point>& points,
+std::map<std::string, std::string> template_variables(const CampaignSpec& spec, const std::vector<Point>& points,
                                                       EmitKind kind, const std::string& out_dir,
-                                                      const std::string& jamflow_executable,
-                                                      int ranks_per_job) {
+                                                      const std::string& jamflow_executable, int ranks_per_job) {
   if (ranks_per_job < 1)
     throw CampaignError("campaign: --ranks-per-job " + std::to_string(ranks_per_job) + ": too small; allowed: >= 1");
   const ClusterSettings& c = spec.cluster;
@@ -144,9 +141,8 @@ std::map<std::string, std::string> template_variables(const CampaignSpec& spec,
 }
 
 std::string emit_job(const CampaignSpec& spec, const std::vector<Point>& points,
-                     const std::vector<config::Scene>& scenes, EmitKind kind,
-                     const std::string& out_dir, const std::string& jamflow_executable,
-                     int ranks_per_job, const std::string& templates_dir) {
+                     const std::vector<config::Scene>& scenes, EmitKind kind, const std::string& out_dir,
+                     const std::string& jamflow_executable, int ranks_per_job, const std::string& templates_dir) {
   const std::string dir = spec.cluster.templates_dir.empty() ? templates_dir : spec.cluster.templates_dir;
   auto variables = template_variables(spec, points, kind, out_dir, jamflow_executable, ranks_per_job);
   // The shared run_point part is substituted first, so its own placeholders are filled too.

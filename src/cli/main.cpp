@@ -1,9 +1,9 @@
 // jamflow command line: the only place that knows about argv, exit codes and PETSc's
 // global initialisation. Every subcommand is a thin adapter onto a library function.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <mpi.h>
 #include <petscsys.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -185,13 +185,15 @@ int main(int argc, char** argv) {
   fit_cmd->add_option("table", table, "table CSV (from jamflow collect)")->required();
   fit_cmd->add_option("--out", out_dir, "output folder")->capture_default_str();
   std::string fit_procedure = "jamflow";
-  fit_cmd->add_option("--procedure", fit_procedure,
-                      "frictional fit: jamflow (f = measured frictional_fraction) or singh2018 (phi_J from the "
-                      "eta^-1/2 limit lines, f fitted to eta_r; docs/model.md section 2)")
+  fit_cmd
+      ->add_option("--procedure", fit_procedure,
+                   "frictional fit: jamflow (f = measured frictional_fraction) or singh2018 (phi_J from the "
+                   "eta^-1/2 limit lines, f fitted to eta_r; docs/model.md section 2)")
       ->check(CLI::IsMember({"jamflow", "singh2018"}))
       ->capture_default_str();
-  fit_cmd->add_option("--limit-stress-ratio", fit_opts.limit_stress_ratio,
-                      "singh2018: frictional-limit rows need stress >= this x the table's largest stress")
+  fit_cmd
+      ->add_option("--limit-stress-ratio", fit_opts.limit_stress_ratio,
+                   "singh2018: frictional-limit rows need stress >= this x the table's largest stress")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   fit_cmd->add_flag("--free-n", fit_opts.free_n, "fit the Herschel-Bulkley exponent too");
@@ -264,14 +266,17 @@ int main(int argc, char** argv) {
     jamflow::io::set_hdf5_error_printing(run.verbose);
     jamflow::hydro::record_petsc_errors(run.verbose);
     run.petsc_args = petsc_args;
-    if (*run_cmd) code = run_command(run);
+    if (*run_cmd)
+      code = run_command(run);
     else if (*fit_cmd) {
       fit_opts.procedure = jamflow::model::frictional_procedure_from_string(fit_procedure);
       code = world_rank() == 0 ? jamflow::model::fit_command(table, out_dir, fit_opts) : 0;
-    }
-    else if (*diagram_cmd)
-      code = world_rank() == 0 ? jamflow::model::diagram_command(fit_json, diagram_attraction, diagram_out, diagram_opts) : 0;
-    else if (*collect_cmd) code = world_rank() == 0 ? jamflow::model::collect_command(run_dirs, std::cout) : 0;
+    } else if (*diagram_cmd)
+      code = world_rank() == 0
+                 ? jamflow::model::diagram_command(fit_json, diagram_attraction, diagram_out, diagram_opts)
+                 : 0;
+    else if (*collect_cmd)
+      code = world_rank() == 0 ? jamflow::model::collect_command(run_dirs, std::cout) : 0;
     else if (*camp_cmd) {
       camp.jamflow_executable = std::filesystem::canonical("/proc/self/exe").string();
       camp.petsc_options = petsc_args;
@@ -284,13 +289,16 @@ int main(int argc, char** argv) {
       bnd.petsc_options = petsc_args;
       // Like campaign: the probes are processes of their own, one rank drives them.
       code = world_rank() == 0 ? jamflow::campaign::boundary_command(bnd) : 0;
-    } else if (*fp_cmd) code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
+    } else if (*fp_cmd)
+      code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
   } catch (const CLI::ParseError& e) {
     if (boundary_args && e.get_exit_code() != 0) {
       report(std::string("boundary: ") + e.what());
       code = 2;
-    } else if (world_rank() == 0) code = app.exit(e);
-    else code = e.get_exit_code();
+    } else if (world_rank() == 0)
+      code = app.exit(e);
+    else
+      code = e.get_exit_code();
     if (code != 0) code = 2;
   } catch (const jamflow::InputError& e) {
     report(e.what());

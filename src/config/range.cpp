@@ -14,9 +14,7 @@ std::string trim(const std::string& s) {
   return s.substr(first, last - first + 1);
 }
 
-bool starts_with(const std::string& s, const std::string& prefix) {
-  return s.compare(0, prefix.size(), prefix) == 0;
-}
+bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
 
 double parse_bound(const std::string& s, const std::string& whole) {
   std::size_t used = 0;
@@ -29,8 +27,7 @@ double parse_bound(const std::string& s, const std::string& whole) {
 }  // namespace
 
 Range::Range(std::string text)
-    : text_(std::move(text)),
-      lo_(-std::numeric_limits<double>::infinity()),
+    : text_(std::move(text)), lo_(-std::numeric_limits<double>::infinity()),
       hi_(std::numeric_limits<double>::infinity()) {
   std::string body = text_;
   if (starts_with(body, "nonzero, ")) {

@@ -97,8 +97,7 @@ namespace {
 // Messages and value formatting
 // ----------------------------------------------------------------------------------------
 
-[[noreturn]] void fail(const std::string& key, const std::string& problem,
-                       const std::string& allowed) {
+[[noreturn]] void fail(const std::string& key, const std::string& problem, const std::string& allowed) {
   throw SceneError("scene: " + key + ": " + problem + "; allowed: " + allowed);
 }
 
@@ -150,10 +149,14 @@ std::string type_name(const toml::node& node) {
 std::string describe(const toml::node& node) {
   std::ostringstream os;
   os << type_name(node);
-  if (auto s = node.value_exact<std::string>()) os << ' ' << quoted(*s);
-  else if (node.is_floating_point()) os << ' ' << format_float(node.as_floating_point()->get());
-  else if (node.is_integer()) os << ' ' << node.as_integer()->get();
-  else if (node.is_boolean()) os << ' ' << (node.as_boolean()->get() ? "true" : "false");
+  if (auto s = node.value_exact<std::string>())
+    os << ' ' << quoted(*s);
+  else if (node.is_floating_point())
+    os << ' ' << format_float(node.as_floating_point()->get());
+  else if (node.is_integer())
+    os << ' ' << node.as_integer()->get();
+  else if (node.is_boolean())
+    os << ' ' << (node.as_boolean()->get() ? "true" : "false");
   return os.str();
 }
 
@@ -217,12 +220,14 @@ struct Field {
   std::string name() const { return doc.section + "." + doc.key; }
 };
 
-double read_float(const toml::node& node, const std::string& name, const Range& range,
-                  const std::string& hint) {
+double read_float(const toml::node& node, const std::string& name, const Range& range, const std::string& hint) {
   double x = 0.0;
-  if (node.is_floating_point()) x = node.as_floating_point()->get();
-  else if (node.is_integer()) x = static_cast<double>(node.as_integer()->get());
-  else fail(name, "expected a float, got " + describe(node), range.text());
+  if (node.is_floating_point())
+    x = node.as_floating_point()->get();
+  else if (node.is_integer())
+    x = static_cast<double>(node.as_integer()->get());
+  else
+    fail(name, "expected a float, got " + describe(node), range.text());
   if (!range.contains(x)) fail(name, format_float(x) + " is out of range" + hint, range.text());
   return x;
 }
@@ -251,24 +256,24 @@ class SectionFields {
   SectionFields(std::vector<Field>& out, std::string section, Sec Scene::*sec)
       : out_(out), section_(std::move(section)), sec_(sec) {}
 
-  SectionFields& real(const char* key, double Sec::*member, const char* allowed,
-                      std::string hint = {}) {
+  SectionFields& real(const char* key, double Sec::*member, const char* allowed, std::string hint = {}) {
     const Range range(allowed);
     const std::string name = section_ + "." + key;
     auto sec = sec_;
-    add(key, "float", allowed,
+    add(
+        key, "float", allowed,
         [=](const toml::node& n, Scene& s) { (s.*sec).*member = read_float(n, name, range, hint); },
         [=](const Scene& s) { return std::optional<std::string>(format_float((s.*sec).*member)); },
         [=](const Scene& s) { return nlohmann::json((s.*sec).*member); });
     return *this;
   }
 
-  SectionFields& optional_real(const char* key, std::optional<double> Sec::*member,
-                               const char* allowed) {
+  SectionFields& optional_real(const char* key, std::optional<double> Sec::*member, const char* allowed) {
     const Range range(allowed);
     const std::string name = section_ + "." + key;
     auto sec = sec_;
-    add(key, "float", allowed,
+    add(
+        key, "float", allowed,
         [=](const toml::node& n, Scene& s) { (s.*sec).*member = read_float(n, name, range, {}); },
         [=](const Scene& s) -> std::optional<std::string> {
           const auto& v = (s.*sec).*member;
@@ -287,7 +292,8 @@ class SectionFields {
     const Range range(allowed);
     const std::string name = section_ + "." + key;
     auto sec = sec_;
-    add(key, "integer", allowed,
+    add(
+        key, "integer", allowed,
         [=](const toml::node& n, Scene& s) { (s.*sec).*member = read_integer<I>(n, name, range); },
         [=](const Scene& s) { return std::optional<std::string>(std::to_string((s.*sec).*member)); },
         [=](const Scene& s) { return nlohmann::json((s.*sec).*member); });
@@ -298,7 +304,8 @@ class SectionFields {
     const std::string name = section_ + "." + key;
     const std::string allowed = "true, false";
     auto sec = sec_;
-    add(key, "boolean", allowed,
+    add(
+        key, "boolean", allowed,
         [=](const toml::node& n, Scene& s) {
           if (!n.is_boolean()) fail(name, "expected a boolean, got " + describe(n), allowed);
           (s.*sec).*member = n.as_boolean()->get();
@@ -312,7 +319,8 @@ class SectionFields {
     const std::string name = section_ + "." + key;
     const std::string allowed_text = allowed;
     auto sec = sec_;
-    add(key, "string", allowed,
+    add(
+        key, "string", allowed,
         [=](const toml::node& n, Scene& s) { (s.*sec).*member = read_string(n, name, allowed_text); },
         [=](const Scene& s) { return std::optional<std::string>(quoted((s.*sec).*member)); },
         [=](const Scene& s) { return nlohmann::json((s.*sec).*member); });
@@ -324,7 +332,8 @@ class SectionFields {
     const std::string name = section_ + "." + key;
     const std::string allowed = choices_text<E>();
     auto sec = sec_;
-    add(key, "string", allowed,
+    add(
+        key, "string", allowed,
         [=](const toml::node& n, Scene& s) {
           const std::string word = read_string(n, name, allowed);
           for (const auto& [value, choice_name] : Choices<E>::list)
@@ -341,8 +350,7 @@ class SectionFields {
 
  private:
   template <class Read, class Text, class Json>
-  void add(const char* key, const char* type, const std::string& allowed, Read read, Text text,
-           Json json) {
+  void add(const char* key, const char* type, const std::string& allowed, Read read, Text text, Json json) {
     Field f;
     f.doc = KeyDescription{section_, key, type, {}, allowed};
     f.read = read;
@@ -371,8 +379,7 @@ std::vector<Field> make_fields() {
   section(f, "particles", &S::particles)
       .integer("count", &S::Particles::count, "[2, 1000000]")
       // 0.64: random close packing of this bidisperse mixture, roughly (the brief's bound).
-      .real("volume_fraction", &S::Particles::volume_fraction, "(0, 0.64]",
-            " (0.64 is about random close packing)")
+      .real("volume_fraction", &S::Particles::volume_fraction, "(0, 0.64]", " (0.64 is about random close packing)")
       .real("size_ratio", &S::Particles::size_ratio, "[1, 4]")
       .real("small_volume_share", &S::Particles::small_volume_share, "(0, 1)")
       .integer("seed", &S::Particles::seed, ">= 0")
@@ -398,8 +405,7 @@ std::vector<Field> make_fields() {
       .real("regularisation", &S::Lubrication::regularisation, "(0, 0.1]")
       // The log(1/h) resistances change sign at h = 1 (docs/method.md section 2.1), so the
       // cut-off stays below 1.
-      .real("max_gap", &S::Lubrication::max_gap, "(0, 1)",
-            " (the log(1/h) lubrication terms change sign at h = 1)")
+      .real("max_gap", &S::Lubrication::max_gap, "(0, 1)", " (the log(1/h) lubrication terms change sign at h = 1)")
       .real("drag", &S::Lubrication::drag, "(0, 10]")
       .choice("rotational_stresslet", &S::Lubrication::rotational_stresslet);
   section(f, "shear", &S::shear)
@@ -440,9 +446,7 @@ std::vector<Field> make_fields() {
       .real("max_time", &S::State::max_time, "> 0")
       .real("saturation_ratio", &S::State::saturation_ratio, "[0, 1)")
       .real("min_rest_time", &S::State::min_rest_time, ">= 0");
-  section(f, "run", &S::run)
-      .real("wall_limit", &S::Run::wall_limit, ">= 0")
-      .boolean("quiet", &S::Run::quiet);
+  section(f, "run", &S::run).real("wall_limit", &S::Run::wall_limit, ">= 0").boolean("quiet", &S::Run::quiet);
   section(f, "solver", &S::solver)
       .real("ksp_rtol", &S::Solver::ksp_rtol, "(0, 1)")
       .integer("ksp_max_it", &S::Solver::ksp_max_it, "[1, 2147483647]")
@@ -462,8 +466,7 @@ const std::vector<Field>& fields() {
 std::vector<std::string> section_names() {
   std::vector<std::string> names;
   for (const auto& f : fields())
-    if (std::find(names.begin(), names.end(), f.doc.section) == names.end())
-      names.push_back(f.doc.section);
+    if (std::find(names.begin(), names.end(), f.doc.section) == names.end()) names.push_back(f.doc.section);
   return names;
 }
 
@@ -555,8 +558,7 @@ void apply_override(toml::table& root, const std::string& text) {
   if (eq == std::string::npos) fail(where, "missing '='", form);
   const std::string path = trim(text.substr(0, eq));
   const auto dot = path.find('.');
-  if (dot == std::string::npos || dot == 0 || dot + 1 == path.size() ||
-      path.find('.', dot + 1) != std::string::npos)
+  if (dot == std::string::npos || dot == 0 || dot + 1 == path.size() || path.find('.', dot + 1) != std::string::npos)
     fail(where, "the key must be written section.key", form);
   const std::string section = path.substr(0, dot);
   const std::string key = path.substr(dot + 1);
@@ -582,8 +584,7 @@ void resolve_configuration(Scene& scene, const fs::path& base_dir) {
   p = fs::absolute(p).lexically_normal();
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
-    fail("particles.configuration", "file '" + p.string() + "' does not exist",
-         kConfigurationAllowed);
+    fail("particles.configuration", "file '" + p.string() + "' does not exist", kConfigurationAllowed);
   configuration = p.string();
 }
 
@@ -600,8 +601,7 @@ void check_cross_keys(const Scene& s) {
          "\"adaptive\", \"fixed\" under rate control");
   if (s.integrator.initial_dt > s.integrator.max_dt)
     fail("integrator.initial_dt",
-         format_float(s.integrator.initial_dt) + " is above integrator.max_dt = " +
-             format_float(s.integrator.max_dt),
+         format_float(s.integrator.initial_dt) + " is above integrator.max_dt = " + format_float(s.integrator.max_dt),
          "(0, 1] and <= integrator.max_dt");
   if (s.neighbour.matrix_margin > s.neighbour.skin)
     fail("neighbour.matrix_margin",
@@ -609,7 +609,8 @@ void check_cross_keys(const Scene& s) {
          "(0, 2] and <= neighbour.skin");
   // The implicit share is the controller's step cap (docs/integrator.md, "Implicit contact
   // springs"): without Heun's error estimate there is none, and the springs would stay explicit.
-  if (s.integrator.implicit_contacts && (s.integrator.method != IntegratorMethod::heun || !(s.integrator.error_tol > 0.0)))
+  if (s.integrator.implicit_contacts &&
+      (s.integrator.method != IntegratorMethod::heun || !(s.integrator.error_tol > 0.0)))
     fail("integrator.implicit_contacts", "true needs integrator.method = \"heun\" and integrator.error_tol > 0",
          "false, or true with the error-controlled Heun step");
   if (s.solver.overlap > 0.0 && s.solver.preconditioner != Preconditioner::icc)
@@ -617,8 +618,7 @@ void check_cross_keys(const Scene& s) {
          "0 with \"pbjacobi\", [0, 4] with \"icc\"");
 }
 
-Scene build_scene(toml::table& root, const std::vector<std::string>& overrides,
-                  const fs::path& base_dir) {
+Scene build_scene(toml::table& root, const std::vector<std::string>& overrides, const fs::path& base_dir) {
   check_names(root);
   for (const auto& o : overrides) apply_override(root, o);
   Scene scene;
@@ -639,8 +639,8 @@ toml::table parse_toml(const std::string& text, const std::string& source_name) 
     return toml::parse(std::string_view(text), std::string_view(source_name));
   } catch (const toml::parse_error& e) {
     const auto& begin = e.source().begin;
-    throw SceneError("scene: " + source_name + ":" + std::to_string(begin.line) + ":" +
-                     std::to_string(begin.column) + ": " + one_line(std::string(e.description())));
+    throw SceneError("scene: " + source_name + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) +
+                     ": " + one_line(std::string(e.description())));
   }
 }
 

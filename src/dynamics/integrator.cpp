@@ -33,7 +33,9 @@ std::vector<Vec3> surface_velocities(const std::vector<pairs::PairState>& p, con
 /// "Preconditioner lag"), also when the solve throws.
 class PredictorPreconditioner {
  public:
-  explicit PredictorPreconditioner(hydro::MobilitySolver& solver) : solver_(solver) { solver_.reuse_preconditioner(true); }
+  explicit PredictorPreconditioner(hydro::MobilitySolver& solver) : solver_(solver) {
+    solver_.reuse_preconditioner(true);
+  }
   ~PredictorPreconditioner() { solver_.reuse_preconditioner(false); }
   PredictorPreconditioner(const PredictorPreconditioner&) = delete;
   PredictorPreconditioner& operator=(const PredictorPreconditioner&) = delete;
@@ -58,8 +60,8 @@ double Integrator::implicit_share(const SimulationState& st) const {
 RebuildReport Integrator::rebuild(SimulationState& st, Repartition policy) {
   const double t0 = MPI_Wtime();
   cached_valid_ = false;
-  RebuildReport r = domain_.rebuild(st.le, st.particles, st.contacts,
-                                    [this](double a, double b) { return model_.pair_range(a, b); }, policy);
+  RebuildReport r = domain_.rebuild(
+      st.le, st.particles, st.contacts, [this](double a, double b) { return model_.pair_range(a, b); }, policy);
   if (!(structure_range_ > 0.0)) {  // the radii never change: the largest is found once
     double a_max = 0.0;
     for (std::size_t i = 0; i < st.particles.size(); ++i) a_max = std::max(a_max, st.particles.radius[i]);
@@ -143,7 +145,8 @@ StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const
     if (dt < size.unclipped) size = StepSize{dt, dt, why, false};
   };
   const double speed = std::max(global[0], global[1]);
-  if (speed > 0.0) bound(settings_.disp_max / speed, global[1] > global[0] ? StepLimit::sliding : StepLimit::displacement);
+  if (speed > 0.0)
+    bound(settings_.disp_max / speed, global[1] > global[0] ? StepLimit::sliding : StepLimit::displacement);
   if (rate > 0.0) bound(settings_.disp_max / rate, StepLimit::advection);
   if (settings_.error_tol > 0.0) bound(st.dt_error_cap, StepLimit::error);
   if (max_d_strain > 0.0 && m.rate > 0.0 && m.rate * size.dt > max_d_strain) {
@@ -219,8 +222,8 @@ Integrator::StepStart Integrator::remember_start(const SimulationState& st, std:
   return start;
 }
 
-StepSize Integrator::step_size(const SimulationState& st, const StepStart& start, const Motion& m0,
-                               double max_d_strain, StepReport& rep) const {
+StepSize Integrator::step_size(const SimulationState& st, const StepStart& start, const Motion& m0, double max_d_strain,
+                               StepReport& rep) const {
   const StepSize size = choose_dt(st, m0, start.pairs, start.surface_velocity, max_d_strain);
   rep.dt = size.dt;
   rep.limit = size.limit;

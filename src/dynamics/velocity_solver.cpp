@@ -45,7 +45,10 @@ std::vector<double> sum_terms(const std::vector<const std::vector<double>*>& ter
 bool all_zero(MPI_Comm comm, const std::vector<double>& v) {
   int local = 1, global = 1;
   for (double x : v)
-    if (x != 0.0) { local = 0; break; }
+    if (x != 0.0) {
+      local = 0;
+      break;
+    }
   MPI_Allreduce(&local, &global, 1, MPI_INT, MPI_LAND, comm);
   return global != 0;
 }
@@ -151,9 +154,12 @@ stress::StressBreakdown combine(const BreakdownParts& parts, const std::vector<s
     const SymTensor& p = g[2 + c];
     const SymTensor& q = g[2 + n + c];
     // Only the parts a contribution has are combined (no "+ 0" on a part it lacks).
-    if (parts.has_proportional[c] && parts.has_independent[c]) b.parts[c] = rate * p + q;
-    else if (parts.has_proportional[c]) b.parts[c] = rate * p;
-    else b.parts[c] = q;
+    if (parts.has_proportional[c] && parts.has_independent[c])
+      b.parts[c] = rate * p + q;
+    else if (parts.has_proportional[c])
+      b.parts[c] = rate * p;
+    else
+      b.parts[c] = q;
   }
   return b;
 }
@@ -166,8 +172,8 @@ VelocitySolver::VelocitySolver(MPI_Comm comm, const std::string& prefix, const h
 void VelocitySolver::set_structure(const Domain& d, const ParticleStore& s, const std::vector<char>& in_matrix,
                                    bool renumbered) {
   const auto cols = hydro::block_structure(s, d.pairs(), in_matrix, d.block_index());
-  const hydro::StructureChange change =
-      matrix_.set_structure(static_cast<PetscInt>(s.n_owned), static_cast<PetscInt>(d.first_block()), cols);
+  const hydro::StructureChange change = matrix_.set_structure(static_cast<PetscInt>(s.n_owned),
+                                                              static_cast<PetscInt>(d.first_block()), cols);
   mobility_.set_structure(change, overlap_blocks(d, s, mobility_.options().overlap_width));
   assembler_.prepare(matrix_, s, d.pairs(), in_matrix, d.block_index());
   // A rebuild may renumber the particles: old solutions are then no guesses.
@@ -251,7 +257,7 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
   if (drive.control == Control::stress) {
     if (!(g[0].xy > 0.0))
       throw RunFailure("stress control: the rate-proportional shear stress is not positive (" +
-                               std::to_string(g[0].xy) + "); the resistance is not dissipative");
+                       std::to_string(g[0].xy) + "); the resistance is not dissipative");
     mo.rate = (drive.target - g[1].xy) / g[0].xy;  // docs/method.md section 6
   } else {
     mo.rate = drive.target;

@@ -36,9 +36,7 @@ int LeesEdwards::wrap(Vec3& p) const {
 
 void LeesEdwards::jump_velocity(Vec3& u, int k, double rate) const { u.x -= k * rate * box_.ly; }
 
-Vec3 LeesEdwards::y_image(const Vec3& x, int k) const {
-  return {x.x + k * shift_, x.y + k * box_.ly, x.z};
-}
+Vec3 LeesEdwards::y_image(const Vec3& x, int k) const { return {x.x + k * shift_, x.y + k * box_.ly, x.z}; }
 
 Separation LeesEdwards::minimum_image(const Vec3& xi, const Vec3& xj) const {
   Separation s;

@@ -12,14 +12,10 @@
 namespace jamflow::hydro {
 namespace {
 
-bool type_contains(const char* type, const char* part) {
-  return type != nullptr && std::strstr(type, part) != nullptr;
-}
+bool type_contains(const char* type, const char* part) { return type != nullptr && std::strstr(type, part) != nullptr; }
 
 // AIJ-family types (aij, seqaij, mpiaij, aijcusparse, ...), but not baij/sbaij.
-bool is_aij_type(const char* type) {
-  return type_contains(type, "aij") && !type_contains(type, "baij");
-}
+bool is_aij_type(const char* type) { return type_contains(type, "aij") && !type_contains(type, "baij"); }
 
 std::vector<std::vector<PetscInt>> sorted_unique(const std::vector<std::vector<PetscInt>>& rows) {
   std::vector<std::vector<PetscInt>> out(rows);
@@ -99,8 +95,8 @@ std::string BlockMatrix::type() const {
   return type ? type : "unknown";
 }
 
-void BlockMatrix::check_structure(PetscInt n_local, PetscInt first,
-                                  const std::vector<std::vector<PetscInt>>& columns, PetscInt& n_global) const {
+void BlockMatrix::check_structure(PetscInt n_local, PetscInt first, const std::vector<std::vector<PetscInt>>& columns,
+                                  PetscInt& n_global) const {
   if (n_local < 0 || static_cast<std::size_t>(n_local) != columns.size()) {
     throw std::invalid_argument("BlockMatrix::set_structure: n_local_blocks (" + std::to_string(n_local) +
                                 ") must be >= 0 and equal the number of column lists (" +
@@ -113,9 +109,10 @@ void BlockMatrix::check_structure(PetscInt n_local, PetscInt first,
   if (rank == 0) expected_first = 0;  // MPI_Exscan leaves rank 0's result undefined
   MPI_Allreduce(&n_local, &n_global, 1, MPIU_INT, MPI_SUM, comm_);
   if (any_rank(comm_, first != expected_first)) {
-    throw std::invalid_argument("BlockMatrix::set_structure: first_global_block must equal the number "
-                                "of blocks on lower ranks (rank " + std::to_string(rank) + ": got " +
-                                std::to_string(first) + ", expected " + std::to_string(expected_first) + ")");
+    throw std::invalid_argument(
+        "BlockMatrix::set_structure: first_global_block must equal the number "
+        "of blocks on lower ranks (rank " +
+        std::to_string(rank) + ": got " + std::to_string(first) + ", expected " + std::to_string(expected_first) + ")");
   }
   int bad_row = -1;
   for (PetscInt r = 0; r < n_local && bad_row < 0; ++r) {
@@ -123,10 +120,12 @@ void BlockMatrix::check_structure(PetscInt n_local, PetscInt first,
     if (!std::binary_search(c.begin(), c.end(), first + r) || c.front() < 0 || c.back() >= n_global) bad_row = r;
   }
   if (any_rank(comm_, bad_row >= 0)) {
-    throw std::invalid_argument("BlockMatrix::set_structure: every block row must contain its diagonal "
-                                "and only columns in [0, " + std::to_string(n_global) + ")" +
-                                (bad_row >= 0 ? " (rank " + std::to_string(rank) + ", local row " +
-                                                    std::to_string(bad_row) + ")" : std::string()));
+    throw std::invalid_argument(
+        "BlockMatrix::set_structure: every block row must contain its diagonal "
+        "and only columns in [0, " +
+        std::to_string(n_global) + ")" +
+        (bad_row >= 0 ? " (rank " + std::to_string(rank) + ", local row " + std::to_string(bad_row) + ")"
+                      : std::string()));
   }
 }
 
@@ -227,8 +226,7 @@ void BlockMatrix::map_direct_targets() {
   std::optional<BlockPattern> diag, off;
   diag.emplace(parts->diagonal);
   if (parts->off_diagonal) off.emplace(parts->off_diagonal);
-  if (!diag->ok() || diag->rows() != n_local_blocks_ || (off && (!off->ok() || off->rows() != n_local_blocks_)))
-    return;
+  if (!diag->ok() || diag->rows() != n_local_blocks_ || (off && (!off->ok() || off->rows() != n_local_blocks_))) return;
   const PetscInt lo = first_block_, hi = first_block_ + n_local_blocks_;
   direct_targets_.reserve(structure_blocks());
   for (PetscInt r = 0; r < n_local_blocks_; ++r) {
@@ -299,8 +297,10 @@ void BlockMatrix::assemble_all(const std::vector<double>& values) {
   require_structure("BlockMatrix::assemble_all");
   if (values.size() != kBlockSize * kBlockSize * structure_blocks())
     throw std::invalid_argument("BlockMatrix::assemble_all: expected 36 values per structure block");
-  if (direct_ok_) write_values_directly(values);
-  else set_values_blocked(values);
+  if (direct_ok_)
+    write_values_directly(values);
+  else
+    set_values_blocked(values);
   assembling_ = true;
   end_assembly();  // bumps the matrix state (the PC refreshes) and keeps PETSc's bookkeeping
 }

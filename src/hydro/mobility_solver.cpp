@@ -23,9 +23,7 @@ const char* options_prefix_or_null(const BlockMatrix& m) {
 }  // namespace
 
 MobilitySolver::MobilitySolver(const BlockMatrix& matrix, const SolverOptions& options)
-    : matrix_(matrix),
-      options_((options.validate(), options)),
-      policy_(options.preconditioner, options.pc_lag),
+    : matrix_(matrix), options_((options.validate(), options)), policy_(options.preconditioner, options.pc_lag),
       history_(options.guess_depth) {}
 
 MobilitySolver::~MobilitySolver() {
@@ -158,8 +156,10 @@ std::vector<KSP> MobilitySolver::sub_ksps() const {
   JF_PETSC(PCGetType(pc, &type));
   PetscInt n_sub = 0;
   KSP* sub = nullptr;
-  if (type != nullptr && std::strcmp(type, PCBJACOBI) == 0) JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
-  else if (type != nullptr && std::strcmp(type, PCASM) == 0) JF_PETSC(PCASMGetSubKSP(pc, &n_sub, nullptr, &sub));
+  if (type != nullptr && std::strcmp(type, PCBJACOBI) == 0)
+    JF_PETSC(PCBJacobiGetSubKSP(pc, &n_sub, nullptr, &sub));
+  else if (type != nullptr && std::strcmp(type, PCASM) == 0)
+    JF_PETSC(PCASMGetSubKSP(pc, &n_sub, nullptr, &sub));
   return std::vector<KSP>(sub, sub + n_sub);
 }
 
@@ -217,11 +217,13 @@ bool MobilitySolver::switch_to_fallback_pc() {
   int rank = 0;
   MPI_Comm_rank(matrix_.comm(), &rank);
   if (rank == 0 && next.warn)
-    std::fprintf(stderr, "%s", next.stage == PcStage::shifted
-        ? "jamflow: warning: the incomplete factorisation broke down (indefinite); factoring R + 0.05 diag(R) "
-          "instead until the next neighbour-list rebuild\n"
-        : "jamflow: warning: the preconditioner broke down (indefinite); continuing with point-block Jacobi "
-          "(-pc_type pbjacobi) until the next neighbour-list rebuild\n");
+    std::fprintf(
+        stderr, "%s",
+        next.stage == PcStage::shifted
+            ? "jamflow: warning: the incomplete factorisation broke down (indefinite); factoring R + 0.05 diag(R) "
+              "instead until the next neighbour-list rebuild\n"
+            : "jamflow: warning: the preconditioner broke down (indefinite); continuing with point-block Jacobi "
+              "(-pc_type pbjacobi) until the next neighbour-list rebuild\n");
   return true;
 }
 
@@ -273,7 +275,7 @@ SolveStats MobilitySolver::solve(const double* rhs_local, double* x_local, int s
   JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
   while ((reason == KSP_DIVERGED_INDEFINITE_PC || reason == KSP_DIVERGED_PC_FAILED) && switch_to_fallback_pc()) {
     history_.form_guess(matrix_.handle(), slot, rhs_, x_);  // the same guess again
-    JF_PETSC(KSPSolve(ksp_, rhs_, x_));                      // the same solve, converged or reported below
+    JF_PETSC(KSPSolve(ksp_, rhs_, x_));                     // the same solve, converged or reported below
     JF_PETSC(KSPGetConvergedReason(ksp_, &reason));
   }
   const SolveStats stats = solve_stats(ksp_, MPI_Wtime() - t0);
@@ -345,8 +347,8 @@ std::vector<SolveStats> MobilitySolver::solve_block(const std::vector<const doub
     const bool converged = last.reason > 0 && s.residual_norm <= std::max(10.0 * rtol * bnorm, abstol);
     if (!converged) {
       const KSPConvergedReason reason = last.reason > 0 ? KSP_DIVERGED_ITS : last.reason;
-      const std::string message =
-          convergence_failure(matrix_.handle(), ksp_, bcol, xcol, reason, last.iterations, pc_description());
+      const std::string message = convergence_failure(matrix_.handle(), ksp_, bcol, xcol, reason, last.iterations,
+                                                      pc_description());
       MatDenseRestoreColumnVecRead(B, k, &bcol);
       MatDenseRestoreColumnVecRead(X, k, &xcol);
       VecDestroy(&r);

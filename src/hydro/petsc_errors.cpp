@@ -63,9 +63,12 @@ std::vector<std::pair<std::string, std::string>> option_pairs(const std::vector<
   std::vector<std::pair<std::string, std::string>> out;
   for (const std::string& t : tokens) {
     const bool value = !out.empty() && out.back().second.empty() &&
-                       (t.empty() || t[0] != '-' || (t.size() > 1 && (std::isdigit(static_cast<unsigned char>(t[1])) || t[1] == '.')));
-    if (value) out.back().second = t;
-    else out.emplace_back(t, "");
+                       (t.empty() || t[0] != '-' ||
+                        (t.size() > 1 && (std::isdigit(static_cast<unsigned char>(t[1])) || t[1] == '.')));
+    if (value)
+      out.back().second = t;
+    else
+      out.emplace_back(t, "");
   }
   return out;
 }

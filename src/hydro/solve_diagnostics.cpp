@@ -33,10 +33,10 @@ std::string convergence_failure(Mat a, KSP ksp, Vec b, Vec x, KSPConvergedReason
   JF_PETSC(MatGetType(a, &mat_type));
   JF_PETSC(KSPGetType(ksp, &ksp_type));
   std::ostringstream msg;
-  msg << "resistance solve did not converge: reason KSP_" << KSPConvergedReasons[reason] << " (" << reason
-      << ") after " << iterations << " iterations; true residual " << true_residual << ", rhs norm " << rhs_norm
-      << " (relative " << (rhs_norm > 0 ? true_residual / rhs_norm : 0.0) << "); matrix " << size << "x" << size
-      << " " << (mat_type ? mat_type : "unknown") << "; ksp " << ksp_type << ", pc " << pc_description;
+  msg << "resistance solve did not converge: reason KSP_" << KSPConvergedReasons[reason] << " (" << reason << ") after "
+      << iterations << " iterations; true residual " << true_residual << ", rhs norm " << rhs_norm << " (relative "
+      << (rhs_norm > 0 ? true_residual / rhs_norm : 0.0) << "); matrix " << size << "x" << size << " "
+      << (mat_type ? mat_type : "unknown") << "; ksp " << ksp_type << ", pc " << pc_description;
   return msg.str();
 }
 

@@ -41,9 +41,9 @@ void apply_coulomb_law(ContactHistory& history, double normal_force, double ai, 
   }
 }
 
-ContactHistory advance_contact(const ContactHistory& previous, const Vec3& dv, const Vec3& omega_i,
-                               const Vec3& omega_j, double ai, double aj, const Vec3& n_old, const Vec3& n_new,
-                               double h_new, double dt, const ContactParams& p) {
+ContactHistory advance_contact(const ContactHistory& previous, const Vec3& dv, const Vec3& omega_i, const Vec3& omega_j,
+                               double ai, double aj, const Vec3& n_old, const Vec3& n_new, double h_new, double dt,
+                               const ContactParams& p) {
   ContactHistory next = previous;
   next.xi_t = integrate_stretch(previous.xi_t, dv, omega_i, omega_j, ai, aj, n_old, dt);
   next.xi_t = project_onto_tangent_plane(next.xi_t, n_new);

@@ -45,8 +45,8 @@ std::array<double, 4> coupling_pattern(const PairSizes& z, double (*g)(double)) 
 
 ResistanceCoefficients bare_coefficients(double ai, double aj) {
   if (!(ai > 0.0) || !(aj > 0.0)) {
-    throw std::invalid_argument("bare_coefficients: radii a_i, a_j must be > 0 (got " + std::to_string(ai) +
-                                ", " + std::to_string(aj) + ")");
+    throw std::invalid_argument("bare_coefficients: radii a_i, a_j must be > 0 (got " + std::to_string(ai) + ", " +
+                                std::to_string(aj) + ")");
   }
   const PairSizes z{ai, aj, aj / ai, 1.0 + aj / ai, ai + aj};
   const double il = 1.0 / z.lam, as3 = z.as * z.as * z.as, p3 = z.p * z.p * z.p;

@@ -51,8 +51,7 @@ std::string join_csv_line(const std::vector<std::string>& cells) {
 
 void check_cell(const std::string& cell, const std::string& path) {
   if (cell.find_first_of(",\n\r") != std::string::npos)
-    throw std::invalid_argument("AtomicCsvTable '" + path + "': cell '" + cell +
-                                "' contains ',' or a newline");
+    throw std::invalid_argument("AtomicCsvTable '" + path + "': cell '" + cell + "' contains ',' or a newline");
 }
 
 }  // namespace
@@ -143,9 +142,8 @@ void AtomicCsvTable::append_row(const std::vector<double>& values) {
 
 void AtomicCsvTable::append_row_text(const std::vector<std::string>& cells) {
   if (cells.size() != header_.size())
-    throw std::invalid_argument("AtomicCsvTable::append_row '" + path_ + "': got " +
-                                std::to_string(cells.size()) + " cells, header has " +
-                                std::to_string(header_.size()));
+    throw std::invalid_argument("AtomicCsvTable::append_row '" + path_ + "': got " + std::to_string(cells.size()) +
+                                " cells, header has " + std::to_string(header_.size()));
   for (const auto& c : cells) check_cell(c, path_);
   rows_.push_back(cells);
   flush();

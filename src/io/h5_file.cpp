@@ -2,8 +2,8 @@
 // docs/output-formats.md). RAII handles below keep no global state.
 #include "jamflow/io/h5_file.hpp"
 
-#include <hdf5.h>
 #include <fcntl.h>
+#include <hdf5.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -85,17 +85,42 @@ void check_status(herr_t status, const std::string& file, const std::string& wha
   if (status < 0) hdf5_failure(side, file, what + " failed");
 }
 
-template <class T> hid_t native_type();
-template <> hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
-template <> hid_t native_type<std::int64_t>() { return H5T_NATIVE_INT64; }
-template <> hid_t native_type<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <class T>
+hid_t native_type();
+template <>
+hid_t native_type<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+template <>
+hid_t native_type<std::int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+hid_t native_type<std::int32_t>() {
+  return H5T_NATIVE_INT32;
+}
 
-template <class T> MPI_Datatype mpi_type();
-template <> MPI_Datatype mpi_type<double>() { return MPI_DOUBLE; }
-template <> MPI_Datatype mpi_type<std::int64_t>() { return MPI_INT64_T; }
+template <class T>
+MPI_Datatype mpi_type();
+template <>
+MPI_Datatype mpi_type<double>() {
+  return MPI_DOUBLE;
+}
+template <>
+MPI_Datatype mpi_type<std::int64_t>() {
+  return MPI_INT64_T;
+}
 
-int comm_rank(MPI_Comm comm) { int r = 0; MPI_Comm_rank(comm, &r); return r; }
-int comm_size(MPI_Comm comm) { int s = 1; MPI_Comm_size(comm, &s); return s; }
+int comm_rank(MPI_Comm comm) {
+  int r = 0;
+  MPI_Comm_rank(comm, &r);
+  return r;
+}
+int comm_size(MPI_Comm comm) {
+  int s = 1;
+  MPI_Comm_size(comm, &s);
+  return s;
+}
 
 bool all_true(MPI_Comm comm, bool local) {
   int in = local ? 1 : 0, out = 0;
@@ -126,8 +151,8 @@ Handle open_or_create_group(hid_t file, const std::string& path, const std::stri
     return checked(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose, fname, "open " + path);
   Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, fname, "H5Pcreate");
   H5Pset_create_intermediate_group(lcpl.get(), 1);
-  return checked(H5Gcreate2(file, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
-                 fname, "create group " + path);
+  return checked(H5Gcreate2(file, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose, fname,
+                 "create group " + path);
 }
 
 /// File dataspace (rows) or (rows x ncols); ncols == 1 gives a 1-D dataset.
@@ -138,7 +163,10 @@ Handle make_space(std::uint64_t rows, int ncols, const std::string& fname) {
 
 /// Selects rows [row0, row0 + nrows) of `space` (all columns), or nothing.
 void select_rows(hid_t space, std::uint64_t row0, std::uint64_t nrows, int ncols) {
-  if (nrows == 0) { H5Sselect_none(space); return; }
+  if (nrows == 0) {
+    H5Sselect_none(space);
+    return;
+  }
   hsize_t start[2] = {row0, 0};
   hsize_t count[2] = {nrows, static_cast<hsize_t>(ncols)};
   H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
@@ -154,14 +182,13 @@ Handle memory_space(std::uint64_t nrows, int ncols, const std::string& fname) {
 
 /// Writes a scalar or 1-D array attribute (replacing an existing one) on `object`.
 template <class T>
-void write_attribute_array(hid_t file, const std::string& object, const std::string& name,
-                           const T* values, hsize_t n, bool scalar, const std::string& fname) {
+void write_attribute_array(hid_t file, const std::string& object, const std::string& name, const T* values, hsize_t n,
+                           bool scalar, const std::string& fname) {
   Handle obj = open_or_create_group(file, object, fname);
   if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
   Handle space = scalar ? checked(H5Screate(H5S_SCALAR), H5Sclose, fname, "H5Screate")
                         : checked(H5Screate_simple(1, &n, nullptr), H5Sclose, fname, "H5Screate");
-  Handle attr = checked(H5Acreate2(obj.get(), name.c_str(), native_type<T>(), space.get(),
-                                   H5P_DEFAULT, H5P_DEFAULT),
+  Handle attr = checked(H5Acreate2(obj.get(), name.c_str(), native_type<T>(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
                         H5Aclose, fname, "create attribute " + object + ":" + name);
   check_status(H5Awrite(attr.get(), native_type<T>(), values), fname, "write attribute " + name);
 }
@@ -170,8 +197,7 @@ void write_attribute_array(hid_t file, const std::string& object, const std::str
 /// [first, first + n_rows) from `data` collectively (every rank calls it; n_rows may be 0).
 template <class T>
 void create_and_write_rows(MPI_Comm comm, hid_t file, hid_t dxpl, const std::string& fname, const std::string& name,
-                           std::int64_t n_total, std::int64_t first, std::int64_t n_rows, int ncols,
-                           const T* data) {
+                           std::int64_t n_total, std::int64_t first, std::int64_t n_rows, int ncols, const T* data) {
   if (link_exists(file, name))
     throw std::invalid_argument("H5Writer '" + fname + "': dataset " + name + " written twice");
   Handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, fname, "H5Pcreate");
@@ -235,7 +261,7 @@ void agreed(MPI_Comm comm, const std::string& fname, const std::string& what, F&
 
 struct H5State {
   Handle file;
-  Handle dxpl;  ///< collective transfer property list
+  Handle dxpl;                    ///< collective transfer property list
   std::uintmax_t file_bytes = 0;  ///< size of a file opened for reading
 };
 
@@ -255,16 +281,17 @@ std::unique_ptr<H5State> open_state(MPI_Comm comm, const std::string& file_path,
   }
   state->file = Handle(file, H5Fclose);
   state->dxpl = checked(H5Pcreate(H5P_DATASET_XFER), H5Pclose, file_path, "H5Pcreate");
-  check_status(H5Pset_dxpl_mpio(state->dxpl.get(), H5FD_MPIO_COLLECTIVE), file_path,
-               "H5Pset_dxpl_mpio");
+  check_status(H5Pset_dxpl_mpio(state->dxpl.get(), H5FD_MPIO_COLLECTIVE), file_path, "H5Pset_dxpl_mpio");
   return state;
 }
 
 }  // namespace
 
 void set_hdf5_error_printing(bool on) {
-  if (on) H5Eset_auto2(H5E_DEFAULT, reinterpret_cast<H5E_auto2_t>(H5Eprint2), stderr);
-  else H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (on)
+    H5Eset_auto2(H5E_DEFAULT, reinterpret_cast<H5E_auto2_t>(H5Eprint2), stderr);
+  else
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
 
 // ------------------------------------------------------------------------------- H5Writer
@@ -326,8 +353,8 @@ void H5Writer::check_room(std::uint64_t bytes) {
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
   if (!ok)
-    throw std::runtime_error("HDF5 file '" + path_ + "': no room for " + std::to_string(bytes) + " bytes: " +
-                             (why.empty() ? "(on rank 0)" : why));
+    throw std::runtime_error("HDF5 file '" + path_ + "': no room for " + std::to_string(bytes) +
+                             " bytes: " + (why.empty() ? "(on rank 0)" : why));
 }
 
 void H5Writer::close() {
@@ -362,18 +389,17 @@ void H5Writer::close_without_commit_for_testing() {
 }
 
 template <class T>
-void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::int64_t>& gids,
-                                const T* values, int ncols) {
+void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::int64_t>& gids, const T* values,
+                                int ncols) {
   if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
   if (ncols < 1) throw std::invalid_argument("write_rows_by_gid(" + name + "): ncols must be >= 1");
   const int size = comm_size(comm_), rank = comm_rank(comm_);
   std::int64_t n_local = static_cast<std::int64_t>(gids.size()), n_total = 0;
   MPI_Allreduce(&n_local, &n_total, 1, MPI_INT64_T, MPI_SUM, comm_);
-  bool in_range = std::all_of(gids.begin(), gids.end(),
-                              [&](std::int64_t g) { return g >= 0 && g < n_total; });
+  bool in_range = std::all_of(gids.begin(), gids.end(), [&](std::int64_t g) { return g >= 0 && g < n_total; });
   if (!all_true(comm_, in_range))
-    throw std::invalid_argument("write_rows_by_gid(" + name + "): gids must lie in [0, " +
-                                std::to_string(n_total) + ")");
+    throw std::invalid_argument("write_rows_by_gid(" + name + "): gids must lie in [0, " + std::to_string(n_total) +
+                                ")");
 
   // Two-phase write: ship every row to the rank owning the contiguous gid block
   // [start[r], start[r+1]) (MPI_Alltoallv), then one collective hyperslab per rank.
@@ -400,13 +426,15 @@ void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::
     std::copy(values + i * ncols, values + (i + 1) * ncols, send_val.begin() + slot * ncols);
   }
   std::vector<std::int64_t> recv_gid(n_recv);
-  MPI_Alltoallv(send_gid.data(), send_rows.data(), sdispl.data(), MPI_INT64_T, recv_gid.data(),
-                recv_rows.data(), rdispl.data(), MPI_INT64_T, comm_);
-  auto scale = [ncols](std::vector<int> v) { for (int& x : v) x *= ncols; return v; };
+  MPI_Alltoallv(send_gid.data(), send_rows.data(), sdispl.data(), MPI_INT64_T, recv_gid.data(), recv_rows.data(),
+                rdispl.data(), MPI_INT64_T, comm_);
+  auto scale = [ncols](std::vector<int> v) {
+    for (int& x : v) x *= ncols;
+    return v;
+  };
   std::vector<T> recv_val(static_cast<std::size_t>(n_recv) * ncols);
-  MPI_Alltoallv(send_val.data(), scale(send_rows).data(), scale(sdispl).data(), mpi_type<T>(),
-                recv_val.data(), scale(recv_rows).data(), scale(rdispl).data(), mpi_type<T>(),
-                comm_);
+  MPI_Alltoallv(send_val.data(), scale(send_rows).data(), scale(sdispl).data(), mpi_type<T>(), recv_val.data(),
+                scale(recv_rows).data(), scale(rdispl).data(), mpi_type<T>(), comm_);
 
   const std::int64_t block0 = start[rank], block_rows = start[rank + 1] - start[rank];
   std::vector<T> block(static_cast<std::size_t>(block_rows) * ncols);
@@ -414,14 +442,18 @@ void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::
   bool permutation = n_recv == block_rows;
   for (int i = 0; i < n_recv && permutation; ++i) {
     const std::int64_t row = recv_gid[i] - block0;
-    if (seen[row]) { permutation = false; break; }
+    if (seen[row]) {
+      permutation = false;
+      break;
+    }
     seen[row] = 1;
-    std::copy(recv_val.begin() + i * ncols, recv_val.begin() + (i + 1) * ncols,
-              block.begin() + row * ncols);
+    std::copy(recv_val.begin() + i * ncols, recv_val.begin() + (i + 1) * ncols, block.begin() + row * ncols);
   }
   if (!all_true(comm_, permutation))
-    throw std::invalid_argument("write_rows_by_gid(" + name + "): the gids of all ranks must be "
-                                "a permutation of 0.." + std::to_string(n_total - 1));
+    throw std::invalid_argument("write_rows_by_gid(" + name +
+                                "): the gids of all ranks must be "
+                                "a permutation of 0.." +
+                                std::to_string(n_total - 1));
 
   before_write();
   create_and_write_rows(comm_, state_->file.get(), state_->dxpl.get(), path_, name, n_total, block0, block_rows, ncols,
@@ -429,8 +461,7 @@ void H5Writer::rows_by_gid_impl(const std::string& name, const std::vector<std::
 }
 
 template <class T>
-void H5Writer::concat_impl(const std::string& name, const T* values, std::size_t n_local_rows,
-                           int ncols) {
+void H5Writer::concat_impl(const std::string& name, const T* values, std::size_t n_local_rows, int ncols) {
   if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
   if (ncols < 1) throw std::invalid_argument("write_concat(" + name + "): ncols must be >= 1");
   const int size = comm_size(comm_);
@@ -450,8 +481,8 @@ void H5Writer::concat_impl(const std::string& name, const T* values, std::size_t
          [&] { write_attribute_array(file, name, "rows_per_rank", per_rank.data(), size, false, path_); });
 }
 
-void H5Writer::write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids,
-                                 const double* values, int ncols) {
+void H5Writer::write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids, const double* values,
+                                 int ncols) {
   rows_by_gid_impl(name, gids, values, ncols);
 }
 void H5Writer::write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids,
@@ -461,12 +492,10 @@ void H5Writer::write_rows_by_gid(const std::string& name, const std::vector<std:
 void H5Writer::write_concat(const std::string& name, const double* values, std::size_t n, int ncols) {
   concat_impl(name, values, n, ncols);
 }
-void H5Writer::write_concat(const std::string& name, const std::int64_t* values, std::size_t n,
-                            int ncols) {
+void H5Writer::write_concat(const std::string& name, const std::int64_t* values, std::size_t n, int ncols) {
   concat_impl(name, values, n, ncols);
 }
-void H5Writer::write_concat(const std::string& name, const std::int32_t* values, std::size_t n,
-                            int ncols) {
+void H5Writer::write_concat(const std::string& name, const std::int32_t* values, std::size_t n, int ncols) {
   concat_impl(name, values, n, ncols);
 }
 
@@ -490,8 +519,7 @@ void H5Writer::attribute(const std::string& name, std::int64_t value, const std:
          [&] { write_attribute_array(state_->file.get(), object, name, &value, 1, true, path_); });
 }
 
-void H5Writer::attribute(const std::string& name, const std::string& value,
-                         const std::string& object) {
+void H5Writer::attribute(const std::string& name, const std::string& value, const std::string& object) {
   if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
   std::string root_value = value;
   int length = static_cast<int>(value.size());
@@ -554,10 +582,9 @@ bool H5Reader::has_attribute(const std::string& name, const std::string& object)
 }
 
 std::vector<std::uint64_t> H5Reader::shape(const std::string& name) const {
-  if (!has_dataset(name))
-    throw InputError("HDF5 file '" + path_ + "': missing dataset " + name);
-  Handle ds = checked(H5Dopen2(state_->file.get(), name.c_str(), H5P_DEFAULT), H5Dclose, path_,
-                      "open dataset " + name, Side::read);
+  if (!has_dataset(name)) throw InputError("HDF5 file '" + path_ + "': missing dataset " + name);
+  Handle ds = checked(H5Dopen2(state_->file.get(), name.c_str(), H5P_DEFAULT), H5Dclose, path_, "open dataset " + name,
+                      Side::read);
   Handle space = checked(H5Dget_space(ds.get()), H5Sclose, path_, "H5Dget_space", Side::read);
   const int rank = H5Sget_simple_extent_ndims(space.get());
   std::vector<hsize_t> dims(std::max(rank, 0));
@@ -579,18 +606,16 @@ std::vector<T> H5Reader::read_all(const std::string& name) const {
   for (auto d : dims) count *= d;
   std::vector<T> out(count);
   if (count == 0) return out;
-  Handle ds = checked(H5Dopen2(state_->file.get(), name.c_str(), H5P_DEFAULT), H5Dclose, path_,
-                      "open dataset " + name, Side::read);
+  Handle ds = checked(H5Dopen2(state_->file.get(), name.c_str(), H5P_DEFAULT), H5Dclose, path_, "open dataset " + name,
+                      Side::read);
   // Every rank reads the whole dataset (collective; fine up to N ~ 1e5 particles).
-  check_status(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, state_->dxpl.get(),
-                       out.data()),
-               path_, "read dataset " + name, Side::read);
+  check_status(H5Dread(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, state_->dxpl.get(), out.data()), path_,
+               "read dataset " + name, Side::read);
   return out;
 }
 
 template <class T>
-std::vector<T> H5Reader::read_rows(const std::string& name,
-                                   const std::vector<std::int64_t>& gids) const {
+std::vector<T> H5Reader::read_rows(const std::string& name, const std::vector<std::int64_t>& gids) const {
   const auto dims = shape(name);
   const std::size_t ncols = dims.size() > 1 ? dims[1] : 1;
   const auto all = read_all<T>(name);
@@ -598,8 +623,7 @@ std::vector<T> H5Reader::read_rows(const std::string& name,
   out.reserve(gids.size() * ncols);
   for (std::int64_t g : gids) {
     if (g < 0 || static_cast<std::uint64_t>(g) >= dims.at(0))
-      throw InputError("HDF5 file '" + path_ + "': dataset " + name + " has no row " +
-                               std::to_string(g));
+      throw InputError("HDF5 file '" + path_ + "': dataset " + name + " has no row " + std::to_string(g));
     out.insert(out.end(), all.begin() + g * ncols, all.begin() + (g + 1) * ncols);
   }
   return out;
@@ -607,10 +631,8 @@ std::vector<T> H5Reader::read_rows(const std::string& name,
 
 std::vector<std::int64_t> H5Reader::rows_per_rank(const std::string& name) const {
   if (!has_attribute("rows_per_rank", name))
-    throw InputError("HDF5 file '" + path_ + "': dataset " + name +
-                             " has no attribute rows_per_rank");
-  Handle attr = checked(H5Aopen_by_name(state_->file.get(), name.c_str(), "rows_per_rank",
-                                        H5P_DEFAULT, H5P_DEFAULT),
+    throw InputError("HDF5 file '" + path_ + "': dataset " + name + " has no attribute rows_per_rank");
+  Handle attr = checked(H5Aopen_by_name(state_->file.get(), name.c_str(), "rows_per_rank", H5P_DEFAULT, H5P_DEFAULT),
                         H5Aclose, path_, "open attribute " + name + ":rows_per_rank", Side::read);
   Handle space = checked(H5Aget_space(attr.get()), H5Sclose, path_, "H5Aget_space", Side::read);
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
@@ -627,8 +649,7 @@ std::vector<T> H5Reader::read_own_rows(const std::string& name) const {
   const int size = comm_size(comm_), rank = comm_rank(comm_);
   if (static_cast<int>(per_rank.size()) != size)
     throw InputError("HDF5 file '" + path_ + "': dataset " + name + " was written on " +
-                             std::to_string(per_rank.size()) + " ranks, read on " +
-                             std::to_string(size));
+                     std::to_string(per_rank.size()) + " ranks, read on " + std::to_string(size));
   const auto dims = shape(name);
   const std::size_t ncols = dims.size() > 1 ? dims[1] : 1;
   // The rows per rank must add up to the dataset's rows, or the slices below would leave it.
@@ -643,34 +664,25 @@ std::vector<T> H5Reader::read_own_rows(const std::string& name) const {
 }
 
 std::vector<double> H5Reader::read_double(const std::string& n) const { return read_all<double>(n); }
-std::vector<std::int64_t> H5Reader::read_int64(const std::string& n) const {
-  return read_all<std::int64_t>(n);
-}
-std::vector<std::int32_t> H5Reader::read_int32(const std::string& n) const {
-  return read_all<std::int32_t>(n);
-}
-std::vector<double> H5Reader::read_rows_double(const std::string& n,
-                                               const std::vector<std::int64_t>& g) const {
+std::vector<std::int64_t> H5Reader::read_int64(const std::string& n) const { return read_all<std::int64_t>(n); }
+std::vector<std::int32_t> H5Reader::read_int32(const std::string& n) const { return read_all<std::int32_t>(n); }
+std::vector<double> H5Reader::read_rows_double(const std::string& n, const std::vector<std::int64_t>& g) const {
   return read_rows<double>(n, g);
 }
-std::vector<std::int64_t> H5Reader::read_rows_int64(const std::string& n,
-                                                    const std::vector<std::int64_t>& g) const {
+std::vector<std::int64_t> H5Reader::read_rows_int64(const std::string& n, const std::vector<std::int64_t>& g) const {
   return read_rows<std::int64_t>(n, g);
 }
-std::vector<double> H5Reader::read_own_rows_double(const std::string& n) const {
-  return read_own_rows<double>(n);
-}
+std::vector<double> H5Reader::read_own_rows_double(const std::string& n) const { return read_own_rows<double>(n); }
 std::vector<std::int64_t> H5Reader::read_own_rows_int64(const std::string& n) const {
   return read_own_rows<std::int64_t>(n);
 }
 
 namespace {
-Handle open_attribute(hid_t file, const std::string& fname, const std::string& object,
-                      const std::string& name, bool exists) {
-  if (!exists)
-    throw InputError("HDF5 file '" + fname + "': missing attribute " + object + ":" + name);
-  return checked(H5Aopen_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
-                 H5Aclose, fname, "open attribute " + object + ":" + name, Side::read);
+Handle open_attribute(hid_t file, const std::string& fname, const std::string& object, const std::string& name,
+                      bool exists) {
+  if (!exists) throw InputError("HDF5 file '" + fname + "': missing attribute " + object + ":" + name);
+  return checked(H5Aopen_by_name(file, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose, fname,
+                 "open attribute " + object + ":" + name, Side::read);
 }
 }  // namespace
 

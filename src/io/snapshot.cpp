@@ -30,18 +30,16 @@ bool all_true(MPI_Comm comm, bool local) {
 /// Empty string if this rank's input is consistent, else the first problem found.
 std::string check_input(const SnapshotData& data) {
   const ParticleView& p = data.particles;
-  if (p.n > 0 && (p.gid == nullptr || p.radius == nullptr || p.position == nullptr ||
-                  p.velocity == nullptr || p.omega == nullptr))
+  if (p.n > 0 &&
+      (p.gid == nullptr || p.radius == nullptr || p.position == nullptr || p.velocity == nullptr || p.omega == nullptr))
     return "particles: a null array with n = " + std::to_string(p.n);
   if (data.pairs == nullptr) return "";
   const PairRecords& q = *data.pairs;
   const std::size_t m = q.size();
-  if (q.kind.size() != m || q.force.size() != m || q.normal_force.size() != m ||
-      q.separation.size() != m)
+  if (q.kind.size() != m || q.force.size() != m || q.normal_force.size() != m || q.separation.size() != m)
     return "pairs: arrays gids/kind/force/normal_force/separation differ in length";
   for (std::size_t k = 0; k < m; ++k) {
-    if (q.gids[k][0] >= q.gids[k][1])
-      return "pairs: gids[" + std::to_string(k) + "] must satisfy lower < upper";
+    if (q.gids[k][0] >= q.gids[k][1]) return "pairs: gids[" + std::to_string(k) + "] must satisfy lower < upper";
     const bool named = q.kind_names.empty() || q.kind[k] < static_cast<std::int32_t>(q.kind_names.size());
     if (q.kind[k] < 0 || !named)
       return "pairs: kind[" + std::to_string(k) + "] must be in [0, " + std::to_string(q.kind_names.size()) +
@@ -66,8 +64,7 @@ std::vector<Vec3> gather_positions_by_gid(MPI_Comm comm, const ParticleView& p) 
   MPI_Allgather(&n_local, 1, MPI_INT, counts.data(), 1, MPI_INT, comm);
   for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
   std::vector<double> all(displs[size - 1] + counts[size - 1]);
-  MPI_Allgatherv(local.data(), n_local, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, comm);
+  MPI_Allgatherv(local.data(), n_local, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, comm);
   std::vector<Vec3> by_gid(all.size() / 4);
   for (std::size_t i = 0; i < by_gid.size(); ++i)
     by_gid[static_cast<std::size_t>(all[4 * i])] = {all[4 * i + 1], all[4 * i + 2], all[4 * i + 3]};
@@ -81,7 +78,9 @@ std::string agreed_kind_names(MPI_Comm comm, const std::vector<std::string>& nam
   for (const auto& n : names) mine += (mine.empty() ? "" : ",") + n;
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
-  struct { int length, rank; } in{static_cast<int>(mine.size()), rank}, out{0, 0};
+  struct {
+    int length, rank;
+  } in{static_cast<int>(mine.size()), rank}, out{0, 0};
   MPI_Allreduce(&in, &out, 1, MPI_2INT, MPI_MAXLOC, comm);
   std::string agreed = mine;
   agreed.resize(static_cast<std::size_t>(out.length));
@@ -96,7 +95,10 @@ void write_pairs(H5Writer& w, MPI_Comm comm, const SnapshotData& data) {
   const PairRecords& q = data.pairs != nullptr ? *data.pairs : no_pairs;
   const std::size_t m = q.size();
   std::vector<std::int64_t> gids(2 * m);
-  for (std::size_t k = 0; k < m; ++k) { gids[2 * k] = q.gids[k][0]; gids[2 * k + 1] = q.gids[k][1]; }
+  for (std::size_t k = 0; k < m; ++k) {
+    gids[2 * k] = q.gids[k][0];
+    gids[2 * k + 1] = q.gids[k][1];
+  }
   w.write_concat("pairs/gids", gids.data(), m, 2);
   w.write_concat("pairs/kind", q.kind.data(), m, 1);
   w.write_concat("pairs/force", as_doubles(q.force.data()), m, 3);
@@ -129,53 +131,42 @@ void write_pairs(H5Writer& w, MPI_Comm comm, const SnapshotData& data) {
   w.write_concat("pairs/connectivity", connectivity.data(), m, 2);
 }
 
-std::string data_item(const std::string& dims, const char* type, int precision,
-                      const std::string& h5_name, const std::string& dataset) {
-  return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type + "\" Precision=\"" +
-         std::to_string(precision) + "\" Format=\"HDF\">" + h5_name + ":" + dataset +
-         "</DataItem>";
+std::string data_item(const std::string& dims, const char* type, int precision, const std::string& h5_name,
+                      const std::string& dataset) {
+  return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type + "\" Precision=\"" + std::to_string(precision) +
+         "\" Format=\"HDF\">" + h5_name + ":" + dataset + "</DataItem>";
 }
 
-std::string attribute_item(const std::string& name, const char* kind, const char* center,
-                           const std::string& item) {
-  return "      <Attribute Name=\"" + name + "\" AttributeType=\"" + kind + "\" Center=\"" +
-         center + "\">\n        " + item + "\n      </Attribute>\n";
+std::string attribute_item(const std::string& name, const char* kind, const char* center, const std::string& item) {
+  return "      <Attribute Name=\"" + name + "\" AttributeType=\"" + kind + "\" Center=\"" + center + "\">\n        " +
+         item + "\n      </Attribute>\n";
 }
 
-std::string xdmf_text(const std::string& h5_name, const SnapshotFrame& frame, std::int64_t n,
-                      std::int64_t m) {
+std::string xdmf_text(const std::string& h5_name, const SnapshotFrame& frame, std::int64_t n, std::int64_t m) {
   const std::string N = std::to_string(n), M = std::to_string(m);
   std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
     << "<Xdmf Version=\"3.0\">\n  <Domain>\n"
     << "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
     << "      <Time Value=\"" << format_double_exact(frame.strain) << "\"/>\n"
-    << "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N
-    << "\" NodesPerElement=\"1\"/>\n"
+    << "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\"/>\n"
     << "      <Geometry GeometryType=\"XYZ\">\n        "
     << data_item(N + " 3", "Float", 8, h5_name, "/particles/position") << "\n      </Geometry>\n"
-    << attribute_item("radius", "Scalar", "Node",
-                      data_item(N, "Float", 8, h5_name, "/particles/radius"))
+    << attribute_item("radius", "Scalar", "Node", data_item(N, "Float", 8, h5_name, "/particles/radius"))
     << attribute_item("gid", "Scalar", "Node", data_item(N, "Int", 8, h5_name, "/particles/gid"))
-    << attribute_item("velocity", "Vector", "Node",
-                      data_item(N + " 3", "Float", 8, h5_name, "/particles/velocity"))
-    << attribute_item("omega", "Vector", "Node",
-                      data_item(N + " 3", "Float", 8, h5_name, "/particles/omega"))
+    << attribute_item("velocity", "Vector", "Node", data_item(N + " 3", "Float", 8, h5_name, "/particles/velocity"))
+    << attribute_item("omega", "Vector", "Node", data_item(N + " 3", "Float", 8, h5_name, "/particles/omega"))
     << "    </Grid>\n";
   if (m > 0) {
     x << "    <Grid Name=\"pairs\" GridType=\"Uniform\">\n"
       << "      <Time Value=\"" << format_double_exact(frame.strain) << "\"/>\n"
-      << "      <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << M
-      << "\" NodesPerElement=\"2\">\n        "
+      << "      <Topology TopologyType=\"Polyline\" NumberOfElements=\"" << M << "\" NodesPerElement=\"2\">\n        "
       << data_item(M + " 2", "Int", 8, h5_name, "/pairs/connectivity") << "\n      </Topology>\n"
       << "      <Geometry GeometryType=\"XYZ\">\n        "
-      << data_item(std::to_string(2 * m) + " 3", "Float", 8, h5_name, "/pairs/endpoints")
-      << "\n      </Geometry>\n"
+      << data_item(std::to_string(2 * m) + " 3", "Float", 8, h5_name, "/pairs/endpoints") << "\n      </Geometry>\n"
       << attribute_item("kind", "Scalar", "Cell", data_item(M, "Int", 4, h5_name, "/pairs/kind"))
-      << attribute_item("force", "Vector", "Cell",
-                        data_item(M + " 3", "Float", 8, h5_name, "/pairs/force"))
-      << attribute_item("normal_force", "Scalar", "Cell",
-                        data_item(M, "Float", 8, h5_name, "/pairs/normal_force"))
+      << attribute_item("force", "Vector", "Cell", data_item(M + " 3", "Float", 8, h5_name, "/pairs/force"))
+      << attribute_item("normal_force", "Scalar", "Cell", data_item(M, "Float", 8, h5_name, "/pairs/normal_force"))
       << "    </Grid>\n";
   }
   x << "  </Domain>\n</Xdmf>\n";
@@ -200,8 +191,7 @@ std::vector<Vec3> to_vec3(const std::vector<double>& flat) {
 }  // namespace
 
 ParticleView ParticleView::owned(const ParticleStore& s) {
-  return {s.gid.data(), s.radius.data(), s.position.data(), s.velocity.data(), s.omega.data(),
-          s.n_owned};
+  return {s.gid.data(), s.radius.data(), s.position.data(), s.velocity.data(), s.omega.data(), s.n_owned};
 }
 
 std::string xdmf_path(const std::string& path) {
@@ -215,8 +205,8 @@ void write_snapshot(MPI_Comm comm, const std::string& path, const SnapshotData& 
                     std::function<void()> before_write) {
   const std::string problem = check_input(data);
   if (!all_true(comm, problem.empty()))
-    throw std::invalid_argument("write_snapshot('" + path + "'): " +
-                                (problem.empty() ? "invalid input on another rank" : problem));
+    throw std::invalid_argument("write_snapshot('" + path +
+                                "'): " + (problem.empty() ? "invalid input on another rank" : problem));
   const bool any_pairs = !all_true(comm, data.pairs == nullptr);
 
   const ParticleView& p = data.particles;
@@ -297,8 +287,9 @@ SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path) {
     s.pairs.gids.resize(g.size() / 2);
     for (std::size_t k = 0; k < s.pairs.gids.size(); ++k) s.pairs.gids[k] = {g[2 * k], g[2 * k + 1]};
     s.pairs.kind = r.read_int32("pairs/kind");
-    s.pairs.kind_names = r.has_attribute("kind_names", "/pairs") ? split_names(r.attribute_string("kind_names", "/pairs"))
-                                                                  : std::vector<std::string>{"contact", "repulsion", "attraction"};
+    s.pairs.kind_names = r.has_attribute("kind_names", "/pairs")
+                             ? split_names(r.attribute_string("kind_names", "/pairs"))
+                             : std::vector<std::string>{"contact", "repulsion", "attraction"};
     s.pairs.force = to_vec3(r.read_double("pairs/force"));
     s.pairs.normal_force = r.read_double("pairs/normal_force");
     s.pairs.separation = to_vec3(r.read_double("pairs/separation"));
@@ -340,8 +331,7 @@ SnapshotFile take_rows(const SnapshotFile& in, const std::vector<std::size_t>& r
 
 }  // namespace
 
-SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path,
-                           const std::vector<GlobalId>& gids) {
+SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path, const std::vector<GlobalId>& gids) {
   SnapshotFile all = read_snapshot(comm, path);
   std::vector<std::size_t> rows;
   rows.reserve(gids.size());

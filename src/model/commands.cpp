@@ -44,7 +44,10 @@ void write_prediction_curve(std::ostream& out, const FlowCurve& curve, const Flo
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   for (const FlowPoint& p : curve.points) {
     const double s = scaled_stress(p.stress, p.F_A);
-    if (s > 0.0) { lo = std::min(lo, s); hi = std::max(hi, s); }
+    if (s > 0.0) {
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
   }
   if (!(hi > 0.0)) return;
   lo *= 0.5;
@@ -57,13 +60,12 @@ void write_prediction_curve(std::ostream& out, const FlowCurve& curve, const Flo
     const double eta_c = model.frictional.viscosity(curve.phi, s);
     const double rate_hat = s / eta;
     fmt::print(out, "{},{},{},{},{},{},{},{},{},{},{}\n", num(curve.phi), num(curve.F_A), num(s),
-               num(unscaled_stress(s, curve.F_A)), num(model.frictional.f.value(s)), num(eta_hb),
-               num(eta_c), num(eta), num(rate_hat), num(rate_hat * (1.0 + curve.F_A)), source);
+               num(unscaled_stress(s, curve.F_A)), num(model.frictional.f.value(s)), num(eta_hb), num(eta_c), num(eta),
+               num(rate_hat), num(rate_hat * (1.0 + curve.F_A)), source);
   }
 }
 
-void write_predictions(const fs::path& path, const std::vector<FlowPoint>& points,
-                       const FitReport& report) {
+void write_predictions(const fs::path& path, const std::vector<FlowPoint>& points, const FitReport& report) {
   std::ofstream out = open_output(path);
   out << "phi,F_A,sigma_hat,stress,f,eta_hb,eta_c,eta_r,rate_hat,shear_rate,source\n";
   if (!report.frictional) return;  // nothing predicts eta_C without F_A = 0 data
@@ -187,7 +189,9 @@ int diagram_command(const std::string& fit_json, double attraction, const std::s
     const StateDiagram d = compute_state_diagram(model, opts);
     make_output_dir(out_dir);
     const fs::path dir(out_dir);
-    json summary{{"F_A", d.F_A}, {"phi_J_0", d.phi_J0}, {"phi_J_mu", d.phi_Jmu},
+    json summary{{"F_A", d.F_A},
+                 {"phi_J_0", d.phi_J0},
+                 {"phi_J_mu", d.phi_Jmu},
                  {"phi_y_m", std::isfinite(d.phi_y_m) ? json(d.phi_y_m) : json(nullptr)},
                  {"phi_flow_max", std::isfinite(d.phi_flow_max) ? json(d.phi_flow_max) : json(nullptr)},
                  {"phi_C", std::isfinite(d.phi_C) ? json(d.phi_C) : json(nullptr)},
@@ -208,8 +212,8 @@ int diagram_command(const std::string& fit_json, double attraction, const std::s
       std::ofstream out = open_output(dir / "points.csv");
       out << "phi,F_A,sigma_hat,eta_r,slope,state,class\n";
       for (const auto& c : classify_points(rows, d.phi_Jmu, opts)) {
-        out << num(c.phi) << ',' << num(c.F_A) << ',' << num(c.sigma_hat) << ',' << num(c.eta_r)
-            << ',' << num(c.slope) << ',' << c.state << ',' << c.cls << '\n';
+        out << num(c.phi) << ',' << num(c.F_A) << ',' << num(c.sigma_hat) << ',' << num(c.eta_r) << ',' << num(c.slope)
+            << ',' << c.state << ',' << c.cls << '\n';
       }
       summary["files"].push_back("points.csv");
     }

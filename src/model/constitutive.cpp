@@ -27,9 +27,7 @@ double scaled_stress(double stress_over_sigma0, double attraction) {
   return stress_over_sigma0 / (1.0 + attraction);
 }
 
-double unscaled_stress(double sigma_hat, double attraction) {
-  return sigma_hat * (1.0 + attraction);
-}
+double unscaled_stress(double sigma_hat, double attraction) { return sigma_hat * (1.0 + attraction); }
 
 double scaled_rate(double sigma_hat, double eta_r) { return sigma_hat / eta_r; }
 
@@ -70,15 +68,12 @@ double HerschelBulkley::log_slope(double sigma_hat) const {
 
 // ---------------------------------------------------------------- f(sigma)
 
-std::string to_string(FrictionForm form) {
-  return form == FrictionForm::stretched ? "stretched" : "wyart_cates";
-}
+std::string to_string(FrictionForm form) { return form == FrictionForm::stretched ? "stretched" : "wyart_cates"; }
 
 FrictionForm friction_form_from_string(const std::string& name) {
   if (name == "stretched") return FrictionForm::stretched;
   if (name == "wyart_cates") return FrictionForm::wyart_cates;
-  throw std::invalid_argument(
-      fmt::format("f form '{}' unknown; allowed: stretched, wyart_cates", name));
+  throw std::invalid_argument(fmt::format("f form '{}' unknown; allowed: stretched, wyart_cates", name));
 }
 
 void FrictionFraction::validate() const {
@@ -111,8 +106,7 @@ void FrictionalModel::validate() const {
   require_positive(alpha0, "alpha_0");
   require_positive(alpha_mu, "alpha_mu");
   if (phi_J0 >= 1.0 || phi_Jmu >= 1.0) {
-    throw std::invalid_argument(
-        fmt::format("phi_J_0 = {}, phi_J_mu = {} must be < 1", phi_J0, phi_Jmu));
+    throw std::invalid_argument(fmt::format("phi_J_0 = {}, phi_J_mu = {} must be < 1", phi_J0, phi_Jmu));
   }
   f.validate();
 }

@@ -52,8 +52,8 @@ void DiagramOptions::validate() const {
     throw std::invalid_argument("phi_points must be >= 2 and sigma_points >= 3");
   }
   if (!(sigma_hat_min > 0.0 && sigma_hat_max > sigma_hat_min)) {
-    throw std::invalid_argument(fmt::format(
-        "sigma_hat range [{}, {}] must satisfy 0 < min < max", sigma_hat_min, sigma_hat_max));
+    throw std::invalid_argument(
+        fmt::format("sigma_hat range [{}, {}] must satisfy 0 < min < max", sigma_hat_min, sigma_hat_max));
   }
   if (!(flat_tolerance > 0.0 && dst_slope > flat_tolerance)) {
     throw std::invalid_argument("need 0 < flat_tolerance < dst_slope");
@@ -64,13 +64,14 @@ std::vector<double> dst_stresses(const FlowModel& model, double phi, const Diagr
   // d rate/d sigma = (1 - d ln eta/d ln sigma)/eta vanishes where the log slope crosses 1.
   auto g = [&](double s) { return model.log_slope(phi, s) - 1.0; };
   std::vector<double> roots;
-  const std::vector<double> grid =
-      log_grid(options.sigma_hat_min, options.sigma_hat_max, options.sigma_points);
+  const std::vector<double> grid = log_grid(options.sigma_hat_min, options.sigma_hat_max, options.sigma_points);
   for (std::size_t i = 1; i < grid.size(); ++i) {
     if (!flows(model, phi, grid[i - 1]) || !flows(model, phi, grid[i])) continue;
     const double g0 = g(grid[i - 1]), g1 = g(grid[i]);
-    if (g0 == 0.0) roots.push_back(grid[i - 1]);
-    else if ((g0 < 0.0) != (g1 < 0.0)) roots.push_back(bisect_log(g, grid[i - 1], grid[i]));
+    if (g0 == 0.0)
+      roots.push_back(grid[i - 1]);
+    else if ((g0 < 0.0) != (g1 < 0.0))
+      roots.push_back(bisect_log(g, grid[i - 1], grid[i]));
   }
   return roots;
 }
@@ -83,8 +84,7 @@ double max_log_slope(const FlowModel& model, double phi, const DiagramOptions& o
   return best;
 }
 
-double shear_jamming_stress(const FrictionalModel& frictional, double phi,
-                            const DiagramOptions& options) {
+double shear_jamming_stress(const FrictionalModel& frictional, double phi, const DiagramOptions& options) {
   const double lo = options.sigma_hat_min, hi = options.sigma_hat_max;
   auto g = [&](double s) { return frictional.phi_m(s) - phi; };
   if ((g(lo) > 0.0) == (g(hi) > 0.0)) return kNaN;
@@ -134,8 +134,12 @@ StateDiagram compute_state_diagram(const AttractionModel& model, const DiagramOp
   double open = kNaN, closed = kNaN;
   for (int i = 0; i < options.phi_points; ++i) {
     const double phi = options.phi_min + (fr.phi_J0 - options.phi_min) * i / (options.phi_points - 1);
-    if (window_open(phi)) open = phi;
-    else if (std::isfinite(open)) { closed = phi; break; }
+    if (window_open(phi))
+      open = phi;
+    else if (std::isfinite(open)) {
+      closed = phi;
+      break;
+    }
   }
   if (std::isfinite(open) && std::isfinite(closed)) {
     for (int it = 0; it < 100; ++it) {
@@ -186,9 +190,8 @@ std::vector<ClassifiedPoint> classify_points(const std::vector<FlowPoint>& point
       }
     }
     auto jams_later = [&](double stress) {
-      return std::any_of(curve.points.begin(), curve.points.end(), [&](const FlowPoint& p) {
-        return p.state == kStateShearJammed && p.stress > stress;
-      });
+      return std::any_of(curve.points.begin(), curve.points.end(),
+                         [&](const FlowPoint& p) { return p.state == kStateShearJammed && p.stress > stress; });
     };
     for (std::size_t i = 0; i < curve.points.size(); ++i) {
       const FlowPoint& p = curve.points[i];
@@ -200,10 +203,14 @@ std::vector<ClassifiedPoint> classify_points(const std::vector<FlowPoint>& point
         const FlowPoint& a = curve.points[flowing[k == 0 ? 0 : k - 1]];
         const FlowPoint& b = curve.points[flowing[k + 1 == flowing.size() ? k : k + 1]];
         c.slope = std::log(b.eta_r / a.eta_r) / std::log(b.stress / a.stress);
-        if (c.slope <= -options.flat_tolerance) c.cls = "shear_thinning";
-        else if (c.slope < options.flat_tolerance) c.cls = p.stress > min_stress ? "thickened" : "newtonian";
-        else if (c.slope < options.dst_slope) c.cls = "cst";
-        else c.cls = (jams_later(p.stress) || p.phi > phi_Jmu) ? "dst_jammed" : "dst_flowing";
+        if (c.slope <= -options.flat_tolerance)
+          c.cls = "shear_thinning";
+        else if (c.slope < options.flat_tolerance)
+          c.cls = p.stress > min_stress ? "thickened" : "newtonian";
+        else if (c.slope < options.dst_slope)
+          c.cls = "cst";
+        else
+          c.cls = (jams_later(p.stress) || p.phi > phi_Jmu) ? "dst_jammed" : "dst_flowing";
       }
       out.push_back(c);
     }

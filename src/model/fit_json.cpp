@@ -53,8 +53,12 @@ Param param(const json& j, const char* key, const std::string& where) {
 }
 
 json limit_to_json(const JammingLimitFit& limit) {
-  return json{{"phi_J", to_json(limit.phi_J)}, {"alpha", to_json(limit.alpha)}, {"phi", limit.phi},
-              {"sigma_hat", limit.sigma_hat}, {"points", limit.phi.size()}, {"chi2", limit.chi2},
+  return json{{"phi_J", to_json(limit.phi_J)},
+              {"alpha", to_json(limit.alpha)},
+              {"phi", limit.phi},
+              {"sigma_hat", limit.sigma_hat},
+              {"points", limit.phi.size()},
+              {"chi2", limit.chi2},
               {"dof", limit.dof}};
 }
 
@@ -70,14 +74,11 @@ json law_to_json(const PhiLaw& law) {
 
 }  // namespace
 
-json to_json(const Param& p) {
-  return json{{"value", number_or_null(p.value)}, {"stderr", number_or_null(p.stderr_)}};
-}
+json to_json(const Param& p) { return json{{"value", number_or_null(p.value)}, {"stderr", number_or_null(p.stderr_)}}; }
 
 json to_json(const FitReport& report) {
   json j;
-  j["units"] = {{"stress", "sigma_hat = (sigma/sigma0)/(1 + F_A)"},
-                {"rate", "rate_hat = sigma_hat/eta_r"}};
+  j["units"] = {{"stress", "sigma_hat = (sigma/sigma0)/(1 + F_A)"}, {"rate", "rate_hat = sigma_hat/eta_r"}};
   j["options"] = {{"f_form", to_string(report.options.f_form)},
                   {"procedure", to_string(report.options.procedure)},
                   {"limit_stress_ratio", report.options.limit_stress_ratio},
@@ -87,14 +88,22 @@ json to_json(const FitReport& report) {
                   {"interpolation", to_string(report.options.interpolation)}};
   if (report.frictional) {
     const FrictionalFit& fr = *report.frictional;
-    json f{{"form", to_string(fr.f.form)}, {"sigma_star", to_json(fr.f.sigma_star)},
-           {"points", fr.f.points}, {"chi2", fr.f.chi2}, {"dof", fr.f.dof}};
+    json f{{"form", to_string(fr.f.form)},
+           {"sigma_star", to_json(fr.f.sigma_star)},
+           {"points", fr.f.points},
+           {"chi2", fr.f.chi2},
+           {"dof", fr.f.dof}};
     if (fr.f.form == FrictionForm::stretched) f["beta"] = to_json(fr.f.beta);
     // What f was fitted to: the measured contact fraction, or eta_r (docs/model.md, section 2).
     f["fitted_to"] = fr.procedure == FrictionalProcedure::singh2018 ? "eta_r" : "frictional_fraction";
-    j["frictional"] = {{"phi_J_0", to_json(fr.phi_J0)}, {"phi_J_mu", to_json(fr.phi_Jmu)},
-                       {"alpha_0", to_json(fr.alpha0)}, {"alpha_mu", to_json(fr.alpha_mu)},
-                       {"f", f}, {"points", fr.points}, {"chi2", fr.chi2}, {"dof", fr.dof},
+    j["frictional"] = {{"phi_J_0", to_json(fr.phi_J0)},
+                       {"phi_J_mu", to_json(fr.phi_Jmu)},
+                       {"alpha_0", to_json(fr.alpha0)},
+                       {"alpha_mu", to_json(fr.alpha_mu)},
+                       {"f", f},
+                       {"points", fr.points},
+                       {"chi2", fr.chi2},
+                       {"dof", fr.dof},
                        {"procedure", to_string(fr.procedure)}};
     if (fr.frictionless_limit && fr.frictional_limit) {
       j["frictional"]["limits"] = {{"frictionless", limit_to_json(*fr.frictionless_limit)},
@@ -105,11 +114,16 @@ json to_json(const FitReport& report) {
   }
   j["herschel_bulkley"] = json::array();
   for (const HerschelBulkleyFit& hb : report.herschel_bulkley) {
-    j["herschel_bulkley"].push_back({{"phi", hb.phi}, {"F_A", hb.F_A},
-                                     {"sigma_y", to_json(hb.sigma_y)}, {"K", to_json(hb.K)},
-                                     {"n", hb.n.value}, {"n_stderr", hb.n.stderr_},
-                                     {"n_free", report.options.free_n}, {"points", hb.points},
-                                     {"sigma_hat_max", hb.sigma_hat_max}, {"chi2", hb.chi2},
+    j["herschel_bulkley"].push_back({{"phi", hb.phi},
+                                     {"F_A", hb.F_A},
+                                     {"sigma_y", to_json(hb.sigma_y)},
+                                     {"K", to_json(hb.K)},
+                                     {"n", hb.n.value},
+                                     {"n_stderr", hb.n.stderr_},
+                                     {"n_free", report.options.free_n},
+                                     {"points", hb.points},
+                                     {"sigma_hat_max", hb.sigma_hat_max},
+                                     {"chi2", hb.chi2},
                                      {"dof", hb.dof}});
   }
   j["skipped"] = report.skipped;
@@ -146,7 +160,8 @@ FitOptions read_options(const json& j) {
   if (o.contains("limit_stress_ratio")) options.limit_stress_ratio = number(o, "limit_stress_ratio", where);
   if (o.contains("free_n")) options.free_n = boolean(o, "free_n", where);
   if (o.contains("n")) options.n = number(o, "n", where);
-  if (o.contains("interpolation")) options.interpolation = phi_interpolation_from_string(text(o, "interpolation", where));
+  if (o.contains("interpolation"))
+    options.interpolation = phi_interpolation_from_string(text(o, "interpolation", where));
   return options;
 }
 

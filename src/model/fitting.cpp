@@ -15,16 +15,14 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool all_positive(const std::vector<double>& values) {
-  return std::all_of(values.begin(), values.end(),
-                     [](double v) { return std::isfinite(v) && v > 0.0; });
+  return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v) && v > 0.0; });
 }
 
 // Ordinary (weighted) straight-line fit y = a + b x; returns {a, b, chi2}.
 struct Line {
   double a = 0.0, b = 0.0, chi2 = 0.0;
 };
-Line fit_line(const std::vector<double>& x, const std::vector<double>& y,
-              const std::vector<double>& w) {
+Line fit_line(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& w) {
   double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     sw += w[i];
@@ -76,17 +74,17 @@ std::vector<FlowPoint> noncohesive_rows(const std::vector<FlowPoint>& points) {
   std::vector<double> phis;
   for (const auto& p : rows) phis.push_back(p.phi);
   if (rows.size() < 5 || count_distinct(phis) < 2) {
-    throw std::invalid_argument(fmt::format(
-        "frictional fit: too few points: {} flowing F_A = 0 rows at {} volume fractions "
-        "(need >= 5 rows at >= 2 phi)", rows.size(), count_distinct(phis)));
+    throw std::invalid_argument(
+        fmt::format("frictional fit: too few points: {} flowing F_A = 0 rows at {} volume fractions "
+                    "(need >= 5 rows at >= 2 phi)",
+                    rows.size(), count_distinct(phis)));
   }
   return rows;
 }
 
 bool eta_errors_usable(const std::vector<FlowPoint>& rows) {
-  return std::all_of(rows.begin(), rows.end(), [](const FlowPoint& p) {
-    return std::isfinite(p.eta_r_err) && p.eta_r_err > 0.0;
-  });
+  return std::all_of(rows.begin(), rows.end(),
+                     [](const FlowPoint& p) { return std::isfinite(p.eta_r_err) && p.eta_r_err > 0.0; });
 }
 
 // Standard error of g(c0, c1) by the delta method, gradient (g0, g1), covariance of (c0, c1).
@@ -105,8 +103,7 @@ double sigma_star_from_viscosity(const std::vector<FlowPoint>& rows, const Jammi
   std::vector<std::pair<double, double>> sf;
   for (const FlowPoint& p : rows) {
     const double phi_m = p.phi + std::sqrt(alpha / p.eta_r);
-    sf.emplace_back(scaled_stress(p.stress, p.F_A),
-                    std::clamp((frictionless.phi_J.value - phi_m) / span, 0.0, 1.0));
+    sf.emplace_back(scaled_stress(p.stress, p.F_A), std::clamp((frictionless.phi_J.value - phi_m) / span, 0.0, 1.0));
   }
   return crossing_stress(sf, form == FrictionForm::stretched ? std::exp(-1.0) : 1.0 - std::exp(-1.0));
 }
@@ -143,16 +140,15 @@ NllsResult fit_alpha_and_f(const std::vector<FlowPoint>& rows, double phi_J0, do
 // by refitting with each shifted by its stderr, the changes added in quadrature to the fit's own
 // stderr (docs/model.md, section 3). A limit without a finite stderr makes every stderr NaN.
 std::vector<Param> with_limit_errors(const std::vector<FlowPoint>& rows, const JammingLimitFit& frictionless,
-                                     const JammingLimitFit& frictional, const NllsResult& result,
-                                     FrictionForm form) {
+                                     const JammingLimitFit& frictional, const NllsResult& result, FrictionForm form) {
   std::vector<double> variance, solution;
   for (const Param& p : result.params) {
     variance.push_back(p.stderr_ * p.stderr_);
     solution.push_back(p.value);
   }
   const double phi_J0 = frictionless.phi_J.value, phi_Jmu = frictional.phi_J.value;
-  for (const auto& [shift0, shift_mu] : {std::pair{frictionless.phi_J.stderr_, 0.0},
-                                         std::pair{0.0, frictional.phi_J.stderr_}}) {
+  for (const auto& [shift0, shift_mu] :
+       {std::pair{frictionless.phi_J.stderr_, 0.0}, std::pair{0.0, frictional.phi_J.stderr_}}) {
     if (!std::isfinite(shift0 + shift_mu)) {
       std::fill(variance.begin(), variance.end(), kNaN);
       break;
@@ -182,15 +178,14 @@ std::string to_string(FrictionalProcedure procedure) {
 FrictionalProcedure frictional_procedure_from_string(const std::string& name) {
   if (name == "jamflow") return FrictionalProcedure::jamflow;
   if (name == "singh2018") return FrictionalProcedure::singh2018;
-  throw std::invalid_argument(fmt::format(
-      "frictional procedure '{}' unknown; allowed: jamflow, singh2018", name));
+  throw std::invalid_argument(fmt::format("frictional procedure '{}' unknown; allowed: jamflow, singh2018", name));
 }
 
 PhiInterpolation phi_interpolation_from_string(const std::string& name) {
   if (name == "divergence") return PhiInterpolation::divergence;
   if (name == "piecewise_linear") return PhiInterpolation::piecewise_linear;
-  throw std::invalid_argument(fmt::format(
-      "phi interpolation '{}' unknown; allowed: divergence, piecewise_linear", name));
+  throw std::invalid_argument(
+      fmt::format("phi interpolation '{}' unknown; allowed: divergence, piecewise_linear", name));
 }
 
 FrictionFraction FrictionFractionFit::model() const {
@@ -211,26 +206,23 @@ FrictionalModel FrictionalFit::model() const {
   return m;
 }
 
-HerschelBulkley HerschelBulkleyFit::model() const {
-  return HerschelBulkley{sigma_y.value, K.value, n.value};
-}
+HerschelBulkley HerschelBulkleyFit::model() const { return HerschelBulkley{sigma_y.value, K.value, n.value}; }
 
 // ---------------------------------------------------------------- f(sigma)
 
-FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat,
-                                          const std::vector<double>& f,
+FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat, const std::vector<double>& f,
                                           const std::vector<double>& f_err, FrictionForm form) {
   const std::size_t n_par = form == FrictionForm::stretched ? 2 : 1;
   if (sigma_hat.size() <= n_par) {
-    throw std::invalid_argument(fmt::format(
-        "f fit: too few points with frictional_fraction ({}, need > {})", sigma_hat.size(), n_par));
+    throw std::invalid_argument(
+        fmt::format("f fit: too few points with frictional_fraction ({}, need > {})", sigma_hat.size(), n_par));
   }
   const bool weighted = all_positive(f_err);
   std::vector<std::pair<double, double>> sf;
   for (std::size_t i = 0; i < sigma_hat.size(); ++i) sf.emplace_back(sigma_hat[i], f[i]);
   // Start: sigma* where f = e^-1 (stretched) or 1 - e^-1 (WC), both exact for beta = 1.
-  const double start_star =
-      crossing_stress(sf, form == FrictionForm::stretched ? std::exp(-1.0) : 1.0 - std::exp(-1.0));
+  const double start_star = crossing_stress(sf,
+                                            form == FrictionForm::stretched ? std::exp(-1.0) : 1.0 - std::exp(-1.0));
 
   // Fit log(sigma*) and log(beta) so that both stay positive.
   NllsProblem problem;
@@ -320,8 +312,7 @@ FrictionalFit fit_frictional(const std::vector<FlowPoint>& points, FrictionForm 
   };
   const NllsResult result = solve_nlls(problem);
   if (!result.converged) {
-    throw std::runtime_error(
-        fmt::format("frictional fit did not converge: {}", result.message));
+    throw std::runtime_error(fmt::format("frictional fit did not converge: {}", result.message));
   }
   fit.phi_J0 = result.params[0];
   fit.phi_Jmu = result.params[1];
@@ -335,12 +326,9 @@ FrictionalFit fit_frictional(const std::vector<FlowPoint>& points, FrictionForm 
 
 // ---------------------------------------------------------------- singh2018 procedure
 
-JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points,
-                                           double limit_stress_ratio) {
+JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points, double limit_stress_ratio) {
   // docs/model.md, section 2, "Frictional procedures", rule for the limit rows.
-  const auto usable = [](const FlowPoint& p) {
-    return p.flowing() && std::isfinite(p.eta_r) && p.eta_r > 0.0;
-  };
+  const auto usable = [](const FlowPoint& p) { return p.flowing() && std::isfinite(p.eta_r) && p.eta_r > 0.0; };
   double top_stress = 0.0;
   for (const FlowPoint& p : points) {
     if (p.F_A == 0.0 && usable(p)) top_stress = std::max(top_stress, p.stress);
@@ -374,9 +362,9 @@ JammingLimitFit fit_jamming_limit(const std::vector<FlowPoint>& rows, const std:
     w.push_back(1.0 / (sd * sd));
   }
   if (count_distinct(x) < 2) {
-    throw std::invalid_argument(fmt::format(
-        "{} limit: rows at {} volume fraction(s), need >= 2 (docs/model.md: which rows are limits)",
-        name, count_distinct(x)));
+    throw std::invalid_argument(
+        fmt::format("{} limit: rows at {} volume fraction(s), need >= 2 (docs/model.md: which rows are limits)", name,
+                    count_distinct(x)));
   }
   const bool weighted = all_positive(w) && eta_errors_usable(rows);
   double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, chi2 = 0;
@@ -386,8 +374,9 @@ JammingLimitFit fit_jamming_limit(const std::vector<FlowPoint>& rows, const std:
     gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &chi2);
   }
   if (!(c1 < 0.0)) {
-    throw std::invalid_argument(fmt::format(
-        "{} limit: eta_r^-1/2 does not fall with phi (slope {:.3g}), so it shows no jamming point", name, c1));
+    throw std::invalid_argument(
+        fmt::format("{} limit: eta_r^-1/2 does not fall with phi (slope {:.3g}), so it shows no jamming point", name,
+                    c1));
   }
   JammingLimitFit fit;
   fit.dof = x.size() - 2;
@@ -414,9 +403,9 @@ FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, Fri
   const JammingLimitFit frictionless = fit_jamming_limit(limits.frictionless, "frictionless");
   const JammingLimitFit frictional = fit_jamming_limit(limits.frictional, "frictional");
   if (!(frictional.phi_J.value < frictionless.phi_J.value)) {
-    throw std::invalid_argument(fmt::format(
-        "singh2018: the frictional limit phi_J^mu = {:.4g} is not below the frictionless phi_J^0 = {:.4g}",
-        frictional.phi_J.value, frictionless.phi_J.value));
+    throw std::invalid_argument(
+        fmt::format("singh2018: the frictional limit phi_J^mu = {:.4g} is not below the frictionless phi_J^0 = {:.4g}",
+                    frictional.phi_J.value, frictionless.phi_J.value));
   }
 
   const std::size_t n_f = form == FrictionForm::stretched ? 2 : 1;
@@ -456,18 +445,16 @@ std::vector<std::size_t> select_herschel_bulkley_points(const FlowCurve& curve) 
     if (p.flowing() && std::isfinite(p.eta_r) && p.eta_r > 0.0) flowing.push_back(i);
   }
   if (flowing.empty()) {
-    throw std::invalid_argument(fmt::format(
-        "HB fit (phi = {}, F_A = {}): no flowing rows", curve.phi, curve.F_A));
+    throw std::invalid_argument(fmt::format("HB fit (phi = {}, F_A = {}): no flowing rows", curve.phi, curve.F_A));
   }
   // Rule: up to and including the viscosity minimum (the yielding + shear-thinning branch).
-  const auto minimum = std::min_element(flowing.begin(), flowing.end(), [&](auto a, auto b) {
-    return curve.points[a].eta_r < curve.points[b].eta_r;
-  });
+  const auto minimum = std::min_element(flowing.begin(), flowing.end(),
+                                        [&](auto a, auto b) { return curve.points[a].eta_r < curve.points[b].eta_r; });
   if (minimum == flowing.begin()) {
-    throw std::invalid_argument(fmt::format(
-        "HB fit (phi = {}, F_A = {}): no low-stress data: the viscosity minimum is at the "
-        "lowest flowing stress, so there is no yielding/shear-thinning branch",
-        curve.phi, curve.F_A));
+    throw std::invalid_argument(
+        fmt::format("HB fit (phi = {}, F_A = {}): no low-stress data: the viscosity minimum is at the "
+                    "lowest flowing stress, so there is no yielding/shear-thinning branch",
+                    curve.phi, curve.F_A));
   }
   return std::vector<std::size_t>(flowing.begin(), std::next(minimum));
 }
@@ -477,9 +464,9 @@ HerschelBulkleyFit fit_herschel_bulkley(const FlowCurve& curve, const Frictional
   const std::vector<std::size_t> selected = select_herschel_bulkley_points(curve);
   const std::size_t n_par = options.free_n ? 3 : 2;
   if (selected.size() <= n_par) {
-    throw std::invalid_argument(fmt::format(
-        "HB fit (phi = {}, F_A = {}): too few points: {} below the viscosity minimum, need > {}",
-        curve.phi, curve.F_A, selected.size(), n_par));
+    throw std::invalid_argument(
+        fmt::format("HB fit (phi = {}, F_A = {}): too few points: {} below the viscosity minimum, need > {}", curve.phi,
+                    curve.F_A, selected.size(), n_par));
   }
   std::vector<double> s, eta, err, eta_c;
   for (std::size_t i : selected) {
@@ -527,8 +514,8 @@ HerschelBulkleyFit fit_herschel_bulkley(const FlowCurve& curve, const Frictional
   };
   const NllsResult result = solve_nlls(problem);
   if (!result.converged) {
-    throw std::runtime_error(fmt::format("HB fit (phi = {}, F_A = {}) did not converge: {}",
-                                         curve.phi, curve.F_A, result.message));
+    throw std::runtime_error(
+        fmt::format("HB fit (phi = {}, F_A = {}) did not converge: {}", curve.phi, curve.F_A, result.message));
   }
   HerschelBulkleyFit fit;
   fit.phi = curve.phi;
@@ -562,14 +549,13 @@ PhiLaw fit_divergence_law(const std::vector<double>& phi, const std::vector<Para
                           std::optional<double> fixed_phi_div) {
   const std::size_t n_par = fixed_phi_div ? 2 : 3;
   if (phi.size() <= n_par) {
-    throw std::invalid_argument(fmt::format(
-        "divergence fit: too few points: {} volume fractions, need > {}", phi.size(), n_par));
+    throw std::invalid_argument(
+        fmt::format("divergence fit: too few points: {} volume fractions, need > {}", phi.size(), n_par));
   }
   std::vector<double> ln_y, sd;
   for (const Param& v : values) {
     if (!(v.value > 0.0)) {
-      throw std::invalid_argument(
-          fmt::format("divergence fit: value {} must be > 0 (log-space fit)", v.value));
+      throw std::invalid_argument(fmt::format("divergence fit: value {} must be > 0 (log-space fit)", v.value));
     }
     ln_y.push_back(std::log(v.value));
     sd.push_back(v.stderr_ / v.value);  // sd of ln y
@@ -631,7 +617,8 @@ PhiLaw fit_divergence_law(const std::vector<double>& phi, const std::vector<Para
   if (!diverges) {
     throw std::domain_error(fmt::format(
         "divergence fit: the values do not diverge just above phi = {:.4g} (fitted phi_div = {:.4g}, p = {:.3g}): "
-        "they do not rise steadily with phi", phi_max, law.phi_div.value, law.p.value));
+        "they do not rise steadily with phi",
+        phi_max, law.phi_div.value, law.p.value));
   }
   return law;
 }
@@ -642,9 +629,8 @@ FitReport fit_table(const std::vector<FlowPoint>& points, const FitOptions& opti
   if (points.empty()) throw std::invalid_argument("fit: the table has no rows");
   FitReport report;
   report.options = options;
-  const bool has_noncohesive = std::any_of(points.begin(), points.end(), [](const FlowPoint& p) {
-    return p.F_A == 0.0 && p.flowing();
-  });
+  const bool has_noncohesive = std::any_of(points.begin(), points.end(),
+                                           [](const FlowPoint& p) { return p.F_A == 0.0 && p.flowing(); });
   if (has_noncohesive) {
     report.frictional = options.procedure == FrictionalProcedure::singh2018
                             ? fit_frictional_singh2018(points, options.f_form, options.limit_stress_ratio)
@@ -656,8 +642,7 @@ FitReport fit_table(const std::vector<FlowPoint>& points, const FitOptions& opti
   for (const FlowCurve& curve : group_flow_curves(points)) {
     if (curve.F_A == 0.0) continue;  // non-cohesive: eta = eta_C, no HB part
     try {
-      report.herschel_bulkley.push_back(
-          fit_herschel_bulkley(curve, frictional ? &*frictional : nullptr, options));
+      report.herschel_bulkley.push_back(fit_herschel_bulkley(curve, frictional ? &*frictional : nullptr, options));
     } catch (const std::exception& error) {
       if (!options.skip_ill_posed_curves) throw;
       report.skipped.push_back(error.what());
@@ -669,8 +654,7 @@ FitReport fit_table(const std::vector<FlowPoint>& points, const FitOptions& opti
   return report;
 }
 
-AttractionModel build_attraction_model(const FitReport& report, double F_A,
-                                       PhiInterpolation form) {
+AttractionModel build_attraction_model(const FitReport& report, double F_A, PhiInterpolation form) {
   if (!report.frictional) {
     throw std::invalid_argument("model: the fit has no frictional part (needs F_A = 0 data)");
   }
@@ -696,9 +680,8 @@ AttractionModel build_attraction_model(const FitReport& report, double F_A,
   model.has_hb = true;
   model.n = fits.front().n.value;
   const bool divergence = form == PhiInterpolation::divergence && fits.size() >= 4 &&
-                          std::all_of(fits.begin(), fits.end(), [](const auto& f) {
-                            return f.sigma_y.value > 0.0 && f.K.value > 0.0;
-                          });
+                          std::all_of(fits.begin(), fits.end(),
+                                      [](const auto& f) { return f.sigma_y.value > 0.0 && f.K.value > 0.0; });
   bool diverged = false;
   if (divergence) {
     try {

@@ -87,7 +87,8 @@ void check_row(const FlowPoint& p, const std::string& where) {
   if (!(p.phi > 0.0 && p.phi < 1.0)) refuse("phi", p.phi, "(0, 1)");
   if (!(std::isfinite(p.F_A) && p.F_A >= 0.0)) refuse("F_A", p.F_A, "finite, >= 0");
   if (!std::isfinite(p.stress)) refuse("stress", p.stress, "finite");
-  if (p.flowing() && !(std::isfinite(p.eta_r) && p.eta_r > 0.0)) refuse("eta_r", p.eta_r, "finite, > 0 in a flowing row");
+  if (p.flowing() && !(std::isfinite(p.eta_r) && p.eta_r > 0.0))
+    refuse("eta_r", p.eta_r, "finite, > 0 in a flowing row");
   for (const auto& [name, member] : numeric_columns()) {
     const double v = p.*member;
     if (std::isinf(v)) refuse(name.c_str(), v, "finite, or empty / nan when missing");
@@ -121,9 +122,9 @@ const std::vector<std::string>& flow_table_columns() {
 }
 
 std::vector<std::string> flow_table_columns(const std::vector<FlowPoint>& points) {
-  std::vector<std::string> columns = {"phi", "F_A", "N", "stress", "shear_rate", "shear_rate_err", "eta_r",
-                                      "eta_r_err", "N1", "N1_err", "N2", "N2_err", "frictional_fraction",
-                                      "frictional_fraction_err"};
+  std::vector<std::string> columns = {
+      "phi",       "F_A", "N",      "stress", "shear_rate", "shear_rate_err",      "eta_r",
+      "eta_r_err", "N1",  "N1_err", "N2",     "N2_err",     "frictional_fraction", "frictional_fraction_err"};
   std::vector<std::string> names = standard_contributions();
   std::set<std::string> further;
   for (const FlowPoint& p : points)
@@ -150,8 +151,7 @@ std::vector<FlowPoint> read_flow_table(std::istream& in, const std::string& sour
   const std::vector<std::string> header = split_csv_line(line);
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < header.size(); ++i) index[header[i]] = i;
-  for (const char* required :
-       {"phi", "F_A", "stress", "eta_r", "eta_r_err", "frictional_fraction", "state"}) {
+  for (const char* required : {"phi", "F_A", "stress", "eta_r", "eta_r_err", "frictional_fraction", "state"}) {
     if (!index.count(required)) {
       throw InputError(fmt::format("{}:1: required column '{}' missing from header", source_name, required));
     }
@@ -163,27 +163,26 @@ std::vector<FlowPoint> read_flow_table(std::istream& in, const std::string& sour
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::vector<std::string> fields = split_csv_line(line);
     if (fields.size() != header.size()) {
-      throw InputError(fmt::format("{}:{}: {} fields, header has {}", source_name, line_number, fields.size(),
-                                   header.size()));
+      throw InputError(
+          fmt::format("{}:{}: {} fields, header has {}", source_name, line_number, fields.size(), header.size()));
     }
     FlowPoint point;
     for (const auto& [name, member] : numeric_columns()) {
       const auto it = index.find(name);
-      point.*member = it == index.end()
-                          ? kNaN
-                          : parse_number(fields[it->second],
-                                         fmt::format("{}:{} column {}", source_name, line_number, name));
+      point.*member = it == index.end() ? kNaN
+                                        : parse_number(fields[it->second],
+                                                       fmt::format("{}:{} column {}", source_name, line_number, name));
     }
     for (std::size_t c = 0; c < header.size(); ++c) {
       const std::string name = contribution_of_column(header[c]);
       if (!name.empty())
-        point.contributions[name] =
-            parse_number(fields[c], fmt::format("{}:{} column {}", source_name, line_number, header[c]));
+        point.contributions[name] = parse_number(fields[c],
+                                                 fmt::format("{}:{} column {}", source_name, line_number, header[c]));
     }
     point.state = fields[index.at("state")];
     if (!is_known_state(point.state)) {
-      throw InputError(fmt::format("{}:{}: state '{}' unknown; allowed: flowing, unyielded, shear_jammed",
-                                   source_name, line_number, point.state));
+      throw InputError(fmt::format("{}:{}: state '{}' unknown; allowed: flowing, unyielded, shear_jammed", source_name,
+                                   line_number, point.state));
     }
     check_row(point, fmt::format("{}:{}", source_name, line_number));
     if (index.count("run_dir")) point.run_dir = fields[index.at("run_dir")];
@@ -228,9 +227,8 @@ std::vector<FlowCurve> group_flow_curves(const std::vector<FlowPoint>& points) {
     std::sort(c.points.begin(), c.points.end(),
               [](const FlowPoint& a, const FlowPoint& b) { return a.stress < b.stress; });
   }
-  std::sort(curves.begin(), curves.end(), [](const FlowCurve& a, const FlowCurve& b) {
-    return a.F_A != b.F_A ? a.F_A < b.F_A : a.phi < b.phi;
-  });
+  std::sort(curves.begin(), curves.end(),
+            [](const FlowCurve& a, const FlowCurve& b) { return a.F_A != b.F_A ? a.F_A < b.F_A : a.phi < b.phi; });
   return curves;
 }
 

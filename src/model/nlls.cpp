@@ -36,11 +36,15 @@ int residual_callback(const gsl_vector* x, void* data, gsl_vector* f) {
 // RAII holders so every exit path frees the GSL objects.
 struct Workspace {
   gsl_multifit_nlinear_workspace* w = nullptr;
-  ~Workspace() { if (w) gsl_multifit_nlinear_free(w); }
+  ~Workspace() {
+    if (w) gsl_multifit_nlinear_free(w);
+  }
 };
 struct Matrix {
   gsl_matrix* m = nullptr;
-  ~Matrix() { if (m) gsl_matrix_free(m); }
+  ~Matrix() {
+    if (m) gsl_matrix_free(m);
+  }
 };
 
 }  // namespace
@@ -48,15 +52,15 @@ struct Matrix {
 NllsResult solve_nlls(const NllsProblem& problem) {
   const std::size_t n_par = problem.start.size();
   if (problem.n_data <= n_par) {
-    throw std::invalid_argument(fmt::format(
-        "too few points: {} data for {} parameters (need more data than parameters)",
-        problem.n_data, n_par));
+    throw std::invalid_argument(
+        fmt::format("too few points: {} data for {} parameters (need more data than parameters)", problem.n_data,
+                    n_par));
   }
   CallbackData data{&problem, std::vector<double>(n_par), std::vector<double>(problem.n_data)};
 
   gsl_multifit_nlinear_fdf fdf;
   fdf.f = residual_callback;
-  fdf.df = nullptr;   // finite-difference Jacobian
+  fdf.df = nullptr;  // finite-difference Jacobian
   fdf.fvv = nullptr;
   fdf.n = problem.n_data;
   fdf.p = n_par;
@@ -72,8 +76,8 @@ NllsResult solve_nlls(const NllsProblem& problem) {
   gsl_error_handler_t* previous = gsl_set_error_handler_off();
   gsl_multifit_nlinear_init(&x0.vector, &fdf, ws.w);
   int info = 0;
-  const int status = gsl_multifit_nlinear_driver(problem.max_iterations, 1e-10, 1e-10, 1e-12,
-                                                 nullptr, nullptr, &info, ws.w);
+  const int status = gsl_multifit_nlinear_driver(problem.max_iterations, 1e-10, 1e-10, 1e-12, nullptr, nullptr, &info,
+                                                 ws.w);
 
   NllsResult result;
   result.iterations = gsl_multifit_nlinear_niter(ws.w);

@@ -21,11 +21,12 @@ struct CellGrid {
     }
   }
   int count() const { return n[0] * n[1] * n[2]; }
-  static int wrap(int i, int m) { i %= m; return i < 0 ? i + m : i; }
-  int id(int cx, int cy, int cz) const { return (wrap(cx, n[0]) * n[1] + cy) * n[2] + wrap(cz, n[2]); }
-  int coord(double x, int d) const {
-    return std::min(n[d] - 1, std::max(0, static_cast<int>(std::floor(x / w[d]))));
+  static int wrap(int i, int m) {
+    i %= m;
+    return i < 0 ? i + m : i;
   }
+  int id(int cx, int cy, int cz) const { return (wrap(cx, n[0]) * n[1] + cy) * n[2] + wrap(cz, n[2]); }
+  int coord(double x, int d) const { return std::min(n[d] - 1, std::max(0, static_cast<int>(std::floor(x / w[d])))); }
 
   /// Cells that can hold a particle within range of a point of cell (cx, cy, cz),
   /// including those seen through the sheared y boundary: an image row reached by

@@ -32,8 +32,7 @@ const interactions::ContactHistory* ContactBook::find(PairKey k) const {
   return it == map_.end() ? nullptr : &it->second;
 }
 
-void ContactBook::follow_migration(MPI_Comm comm, const parallel::MigrationReport& report,
-                                   const ParticleStore& store) {
+void ContactBook::follow_migration(MPI_Comm comm, const parallel::MigrationReport& report, const ParticleStore& store) {
   const int p = static_cast<int>(report.sent_to.size());
   std::vector<std::vector<ContactRecord>> out(p);
   for (int r = 0; r < p; ++r) {
@@ -47,8 +46,10 @@ void ContactBook::follow_migration(MPI_Comm comm, const parallel::MigrationRepor
     for (const auto& rec : from) map_[{rec.lo, rec.hi}] = to_history(rec);
   const auto owned = local_gids(store, store.n_owned);
   for (auto it = map_.begin(); it != map_.end();) {
-    if (owned.count(it->first.lo) || owned.count(it->first.hi)) ++it;
-    else it = map_.erase(it);
+    if (owned.count(it->first.lo) || owned.count(it->first.hi))
+      ++it;
+    else
+      it = map_.erase(it);
   }
 }
 

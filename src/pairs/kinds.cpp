@@ -19,8 +19,9 @@ class ContactSprings final : public ForceKind {
   interactions::PairForceTorque force(const PairState& p, const ParticleStore& s, const ContactBook& contacts,
                                       const InteractionModel& m) const override {
     const interactions::ContactHistory* h = contacts.find({s.gid[p.i], s.gid[p.j]});
-    if (!h) throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
-                                   std::to_string(s.gid[p.j]) + ")");
+    if (!h)
+      throw std::logic_error("pairs: contact without history for pair (" + std::to_string(s.gid[p.i]) + "," +
+                             std::to_string(s.gid[p.j]) + ")");
     return interactions::spring_forces(s.radius[p.i], s.radius[p.j], p.h, p.n, *h, m.contact);
   }
   double normal_force(const PairState& p, const interactions::PairForceTorque& f) const override {
@@ -99,9 +100,9 @@ std::vector<std::size_t> contribution_of_kinds(const InteractionModel& m) {
   return out;
 }
 
-void visit_pair_forces(const ParticleStore& s, const std::vector<PairState>& pairs, const ContactBook& contacts,
-                       const InteractionModel& m,
-                       const std::function<void(std::size_t, const PairState&, const interactions::PairForceTorque&)>& visit) {
+void visit_pair_forces(
+    const ParticleStore& s, const std::vector<PairState>& pairs, const ContactBook& contacts, const InteractionModel& m,
+    const std::function<void(std::size_t, const PairState&, const interactions::PairForceTorque&)>& visit) {
   std::vector<std::size_t> present;
   for (std::size_t k = 0; k < m.forces.size(); ++k)
     if (m.forces[k]->present(m)) present.push_back(k);

@@ -26,13 +26,16 @@ class CoefficientCache {
 
 void add6(std::vector<double>& v, std::size_t particle, const Vec3& f, const Vec3& t) {
   double* p = v.data() + 6 * particle;
-  p[0] += f.x; p[1] += f.y; p[2] += f.z;
-  p[3] += t.x; p[4] += t.y; p[5] += t.z;
+  p[0] += f.x;
+  p[1] += f.y;
+  p[2] += f.z;
+  p[3] += t.x;
+  p[4] += t.y;
+  p[5] += t.z;
 }
 
 /// Add the pair's force/torque to whichever of its particles are owned.
-void add_pair(std::vector<double>& v, const PairState& p, std::size_t n_owned,
-              const interactions::PairForceTorque& f) {
+void add_pair(std::vector<double>& v, const PairState& p, std::size_t n_owned, const interactions::PairForceTorque& f) {
   if (p.i < n_owned) add6(v, p.i, f.fi, f.ti);
   if (p.j < n_owned) add6(v, p.j, f.fj, f.tj);
 }
@@ -46,8 +49,8 @@ SymTensor unit_strain_rate() {
 }
 
 std::vector<PairState> evaluate_pairs(const LeesEdwards& le, const ParticleStore& s,
-                                      const std::vector<neighbour::Pair>& list,
-                                      const std::vector<char>& in_matrix, const InteractionModel& m) {
+                                      const std::vector<neighbour::Pair>& list, const std::vector<char>& in_matrix,
+                                      const InteractionModel& m) {
   CoefficientCache bare;
   const interactions::GapFactors dashpot = interactions::dashpot_factors(m.contact, m.lubrication);
   std::vector<PairState> out;
@@ -91,8 +94,8 @@ void add_implicit_spring_share(std::vector<PairState>& pairs, const InteractionM
     if (p.contact) p.coef = interactions::scale(p.coef, {normal, 1.0});
 }
 
-std::vector<char> matrix_pairs(const LeesEdwards& le, const ParticleStore& s,
-                               const std::vector<neighbour::Pair>& list, const InteractionModel& m, double skin) {
+std::vector<char> matrix_pairs(const LeesEdwards& le, const ParticleStore& s, const std::vector<neighbour::Pair>& list,
+                               const InteractionModel& m, double skin) {
   std::vector<char> in(list.size(), 0);
   for (std::size_t k = 0; k < list.size(); ++k) {
     const double ai = s.radius[list[k].i], aj = s.radius[list[k].j];
@@ -147,14 +150,14 @@ Vec3 contact_surface_velocity(const PairState& p, const ParticleStore& s, const 
   // Lees-Edwards jump for image pairs; Omega_inf is common to both.
   const Vec3 dv = u[p.j] - u[p.i] + LeesEdwards::affine_relative_velocity(p.r, rate);
   const Vec3 omega_inf = LeesEdwards::affine_angular_velocity(rate);
-  const Vec3 vs = interactions::relative_surface_velocity(dv, w[p.i] + omega_inf, w[p.j] + omega_inf,
-                                                         s.radius[p.i], s.radius[p.j], p.n);
+  const Vec3 vs = interactions::relative_surface_velocity(dv, w[p.i] + omega_inf, w[p.j] + omega_inf, s.radius[p.i],
+                                                          s.radius[p.j], p.n);
   return interactions::project_onto_tangent_plane(vs, p.n);
 }
 
 void update_contacts(const std::vector<PairState>& now, const ParticleStore& s, const std::vector<Vec3>& n_old,
-                     const std::vector<Vec3>& v_surface, double dt, const ContactBook& previous,
-                     ContactBook& contacts, const InteractionModel& m) {
+                     const std::vector<Vec3>& v_surface, double dt, const ContactBook& previous, ContactBook& contacts,
+                     const InteractionModel& m) {
   for (std::size_t k = 0; k < now.size(); ++k) {
     const PairState& p = now[k];
     const PairKey key{s.gid[p.i], s.gid[p.j]};
@@ -169,8 +172,8 @@ void update_contacts(const std::vector<PairState>& now, const ParticleStore& s, 
     }
     // Integrate with the surface velocity already reduced to the tangent plane of n_old,
     // then project onto the new plane and apply the Coulomb law (docs/method.md sections 3.2, 3.4).
-    contacts.set(key, interactions::advance_contact(*before, v_surface[k], Vec3{}, Vec3{}, s.radius[p.i],
-                                                    s.radius[p.j], n_old[k], p.n, p.h, dt, m.contact));
+    contacts.set(key, interactions::advance_contact(*before, v_surface[k], Vec3{}, Vec3{}, s.radius[p.i], s.radius[p.j],
+                                                    n_old[k], p.n, p.h, dt, m.contact));
   }
 }
 

@@ -21,8 +21,10 @@ ColumnGrid ColumnGrid::for_box(const Box& box, double target_width) {
 }
 
 int ColumnGrid::index(int iy, int iz) const {
-  iy %= ny; if (iy < 0) iy += ny;
-  iz %= nz; if (iz < 0) iz += nz;
+  iy %= ny;
+  if (iy < 0) iy += ny;
+  iz %= nz;
+  if (iz < 0) iz += nz;
   return iy * nz + iz;
 }
 
@@ -33,11 +35,10 @@ int ColumnGrid::column_of(const Vec3& x) const {
 }
 
 ColumnDecomposition::ColumnDecomposition(MPI_Comm comm, const Box& box, double target_column_width)
-    : comm_(comm), rank_(rank_of(comm)), size_(size_of(comm)),
-      grid_(ColumnGrid::for_box(box, target_column_width)), owner_(grid_.count(), 0) {}
+    : comm_(comm), rank_(rank_of(comm)), size_(size_of(comm)), grid_(ColumnGrid::for_box(box, target_column_width)),
+      owner_(grid_.count(), 0) {}
 
-std::vector<int> ColumnDecomposition::count_per_column(const std::vector<Vec3>& positions,
-                                                       std::size_t n) const {
+std::vector<int> ColumnDecomposition::count_per_column(const std::vector<Vec3>& positions, std::size_t n) const {
   std::vector<int> counts(grid_.count(), 0);
   for (std::size_t i = 0; i < n; ++i) ++counts[grid_.column_of(positions[i])];
   return counts;
@@ -114,8 +115,7 @@ std::vector<int> stripe_partition(const std::vector<int>& weights, const std::ve
 /// Equal shares when none are given; otherwise `shares`, checked and normalised.
 std::vector<double> target_shares(const std::vector<double>& shares, int nparts) {
   if (shares.empty()) return std::vector<double>(nparts, 1.0 / nparts);
-  if (static_cast<int>(shares.size()) != nparts)
-    throw std::invalid_argument("partition: expected one share per part");
+  if (static_cast<int>(shares.size()) != nparts) throw std::invalid_argument("partition: expected one share per part");
   const double sum = std::accumulate(shares.begin(), shares.end(), 0.0);
   for (double x : shares)
     if (!(x > 0.0) || !std::isfinite(x)) throw std::invalid_argument("partition: shares must be positive");
@@ -149,8 +149,8 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
   for (int iy = 0; iy < grid.ny; ++iy)
     for (int iz = 0; iz < grid.nz; ++iz) {
       const int c = grid.index(iy, iz);
-      std::vector<idx_t> nb = {grid.index(iy + 1, iz), grid.index(iy - 1, iz),
-                               grid.index(iy, iz + 1), grid.index(iy, iz - 1)};
+      std::vector<idx_t> nb = {grid.index(iy + 1, iz), grid.index(iy - 1, iz), grid.index(iy, iz + 1),
+                               grid.index(iy, iz - 1)};
       std::sort(nb.begin(), nb.end());
       nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
       for (idx_t n : nb)
@@ -168,12 +168,10 @@ std::vector<int> partition_columns(const ColumnGrid& grid, const std::vector<int
   // Load imbalance tolerance 1 % (METIS default 3 %): at 2 ranks a 3 % heavier rank sets the
   // pace of every CG iteration; columns hold ~10 particles, so 1 % is reachable.
   options[METIS_OPTION_UFACTOR] = 10;
-  const int status = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(),
-                                         nullptr, nullptr, &np, tpwgts.data(), nullptr, options, &objval,
-                                         part.data());
+  const int status = METIS_PartGraphKway(&nvtxs, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr, nullptr, &np,
+                                         tpwgts.data(), nullptr, options, &objval, part.data());
   std::vector<int> result(part.begin(), part.end());
-  if (status != METIS_OK || !every_part_used(result, nparts))
-    return stripe_partition(weights, target);
+  if (status != METIS_OK || !every_part_used(result, nparts)) return stripe_partition(weights, target);
   return result;
 }
 

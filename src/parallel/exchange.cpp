@@ -21,14 +21,12 @@ namespace detail {
 
 namespace {
 int checked_count(std::size_t n) {
-  if (n > static_cast<std::size_t>(INT_MAX))
-    throw std::runtime_error("exchange: message larger than 2 GiB");
+  if (n > static_cast<std::size_t>(INT_MAX)) throw std::runtime_error("exchange: message larger than 2 GiB");
   return static_cast<int>(n);
 }
 }  // namespace
 
-std::vector<std::vector<std::byte>> exchange_bytes(MPI_Comm comm,
-                                                   const std::vector<std::vector<std::byte>>& out,
+std::vector<std::vector<std::byte>> exchange_bytes(MPI_Comm comm, const std::vector<std::vector<std::byte>>& out,
                                                    std::size_t /*element_size*/) {
   const int p = size_of(comm);
   std::vector<int> send_counts(p, 0), recv_counts(p, 0), send_displs(p, 0), recv_displs(p, 0);
@@ -44,17 +42,17 @@ std::vector<std::vector<std::byte>> exchange_bytes(MPI_Comm comm,
   std::vector<std::byte> send(send_total), recv(recv_total);
   for (int r = 0; r < p && r < static_cast<int>(out.size()); ++r)
     std::copy(out[r].begin(), out[r].end(), send.begin() + send_displs[r]);
-  MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_BYTE, recv.data(),
-                recv_counts.data(), recv_displs.data(), MPI_BYTE, comm);
+  MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_BYTE, recv.data(), recv_counts.data(),
+                recv_displs.data(), MPI_BYTE, comm);
   std::vector<std::vector<std::byte>> in(p);
   for (int r = 0; r < p; ++r)
     in[r].assign(recv.begin() + recv_displs[r], recv.begin() + recv_displs[r] + recv_counts[r]);
   return in;
 }
 
-std::vector<std::vector<std::byte>> exchange_bytes_partners(
-    MPI_Comm comm, const std::vector<int>& partners,
-    const std::vector<std::vector<std::byte>>& out, std::size_t /*element_size*/) {
+std::vector<std::vector<std::byte>> exchange_bytes_partners(MPI_Comm comm, const std::vector<int>& partners,
+                                                            const std::vector<std::vector<std::byte>>& out,
+                                                            std::size_t /*element_size*/) {
   const int p = size_of(comm);
   const int n = static_cast<int>(partners.size());
   constexpr int kSizeTag = 7101, kDataTag = 7102;
@@ -76,13 +74,12 @@ std::vector<std::vector<std::byte>> exchange_bytes_partners(
   for (int k = 0; k < n; ++k) {
     in[partners[k]].resize(recv_sizes[k]);
     req.emplace_back();
-    MPI_Irecv(in[partners[k]].data(), checked_count(recv_sizes[k]), MPI_BYTE, partners[k], kDataTag,
-              comm, &req.back());
+    MPI_Irecv(in[partners[k]].data(), checked_count(recv_sizes[k]), MPI_BYTE, partners[k], kDataTag, comm, &req.back());
   }
   for (int k = 0; k < n; ++k) {
     req.emplace_back();
-    MPI_Isend(out[partners[k]].data(), checked_count(send_sizes[k]), MPI_BYTE, partners[k],
-              kDataTag, comm, &req.back());
+    MPI_Isend(out[partners[k]].data(), checked_count(send_sizes[k]), MPI_BYTE, partners[k], kDataTag, comm,
+              &req.back());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
   return in;

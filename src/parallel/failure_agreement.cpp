@@ -43,8 +43,8 @@ std::string FailureAgreement::message(int rank, Stage s, const std::string& why)
 
 void FailureAgreement::abort_alone(Stage s, const std::string& why) const {
   char waited[160];
-  std::snprintf(waited, sizeof waited,
-                " (the other ranks did not reach the agreement within %g s: stopping all ranks)", timeout_);
+  std::snprintf(waited, sizeof waited, " (the other ranks did not reach the agreement within %g s: stopping all ranks)",
+                timeout_);
   const std::string line = message(rank_, s, why) + waited;
   std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);

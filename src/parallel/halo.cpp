@@ -74,8 +74,7 @@ void HaloPlan::exchange_bytes(std::vector<std::vector<std::byte>>& out, std::vec
   }
   for (std::size_t k = 0; k < partners_.size(); ++k) {
     req.emplace_back();
-    MPI_Isend(out[k].data(), static_cast<int>(out[k].size()), MPI_BYTE, partners_[k], kTag, comm_,
-              &req.back());
+    MPI_Isend(out[k].data(), static_cast<int>(out[k].size()), MPI_BYTE, partners_[k], kTag, comm_, &req.back());
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
 }

@@ -39,16 +39,15 @@ void validate(const InitSpec& s) {
                                 ": allowed range (0, 0.64]");
   }
   if (!(std::isfinite(s.size_ratio) && s.size_ratio >= 1.0 && s.size_ratio <= 100.0)) {
-    throw std::invalid_argument("InitSpec.size_ratio = " + std::to_string(s.size_ratio) +
-                                ": allowed range [1, 100]");
+    throw std::invalid_argument("InitSpec.size_ratio = " + std::to_string(s.size_ratio) + ": allowed range [1, 100]");
   }
   if (!(s.small_volume_share >= 0.0 && s.small_volume_share <= 1.0)) {
     throw std::invalid_argument("InitSpec.small_volume_share = " + std::to_string(s.small_volume_share) +
                                 ": allowed range [0, 1]");
   }
   if (!finite_positive(s.box_aspect_y) || !finite_positive(s.box_aspect_z)) {
-    throw std::invalid_argument("InitSpec.box_aspect_y/box_aspect_z = " + std::to_string(s.box_aspect_y) +
-                                "/" + std::to_string(s.box_aspect_z) + ": must be finite and > 0");
+    throw std::invalid_argument("InitSpec.box_aspect_y/box_aspect_z = " + std::to_string(s.box_aspect_y) + "/" +
+                                std::to_string(s.box_aspect_z) + ": must be finite and > 0");
   }
 }
 
@@ -66,8 +65,7 @@ struct ImagePair {
 
 class PairList {
  public:
-  PairList(const Box& box, const std::vector<double>& radius, double skin)
-      : box_(box), radius_(radius), skin_(skin) {}
+  PairList(const Box& box, const std::vector<double>& radius, double skin) : box_(box), radius_(radius), skin_(skin) {}
 
   /// Rebuild for radii scaled by `scale`; wraps the positions into the box first.
   void build(std::vector<Vec3>& x, double scale);
@@ -152,9 +150,10 @@ void PairList::build(std::vector<Vec3>& x, double scale) {
                 for (int nx = lo[0]; nx <= hi[0]; ++nx) {
                   const Vec3 r{d.x + nx * box_.lx, d.y + ny * box_.ly, d.z + nz * box_.lz};
                   if (norm2(r) < cut * cut) {
-                    pairs_.push_back({static_cast<std::uint32_t>(i), j,
-                                      {static_cast<std::int8_t>(nx), static_cast<std::int8_t>(ny),
-                                       static_cast<std::int8_t>(nz)}});
+                    pairs_.push_back(
+                        {static_cast<std::uint32_t>(i),
+                         j,
+                         {static_cast<std::int8_t>(nx), static_cast<std::int8_t>(ny), static_cast<std::int8_t>(nz)}});
                   }
                 }
           }
@@ -186,8 +185,7 @@ struct FireParameters {
 
 class OverlapRelaxer {
  public:
-  OverlapRelaxer(const Box& box, const std::vector<double>& radius)
-      : radius_(radius), list_(box, radius, kSkin) {}
+  OverlapRelaxer(const Box& box, const std::vector<double>& radius) : radius_(radius), list_(box, radius, kSkin) {}
 
   /// Minimise the overlap energy at radii scale `scale` for at most `max_iterations` FIRE
   /// steps, stopping early once no pair overlaps. Returns the feasible scale of the result:
@@ -207,8 +205,7 @@ class OverlapRelaxer {
   PairList list_;
 };
 
-std::size_t OverlapRelaxer::overlap_forces(const std::vector<Vec3>& x, double scale,
-                                           std::vector<Vec3>& f) const {
+std::size_t OverlapRelaxer::overlap_forces(const std::vector<Vec3>& x, double scale, std::vector<Vec3>& f) const {
   std::fill(f.begin(), f.end(), Vec3{});
   std::size_t overlaps = 0;
   for (const ImagePair& p : list_.pairs()) {
@@ -361,8 +358,7 @@ Configuration generate_configuration(const InitSpec& spec) {
   }
   // Aim at radii inflated by 1% (gaps >= 0.02 a, as LF_DEM's x1.01), but keep the inflated
   // volume fraction <= 0.642, safely below jamming (phi_J ~ 0.648 for 1:1.4 spheres).
-  const double scale_goal =
-      std::min({1.01, std::max(scale_min, std::cbrt(0.642 / spec.volume_fraction)), scale_box});
+  const double scale_goal = std::min({1.01, std::max(scale_min, std::cbrt(0.642 / spec.volume_fraction)), scale_box});
 
   // Near phi = 0.64 a small system can jam below the target (phi_J fluctuates from one
   // random start to the next); then start again from new random positions drawn from the

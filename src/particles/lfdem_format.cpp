@@ -21,8 +21,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 [[noreturn]] void fail(const std::string& path, std::size_t line, const std::string& what) {
-  throw InputError("LF_DEM configuration " + path + (line > 0 ? ":" + std::to_string(line) : "") +
-                           ": " + what);
+  throw InputError("LF_DEM configuration " + path + (line > 0 ? ":" + std::to_string(line) : "") + ": " + what);
 }
 
 /// Whitespace-separated tokens of a header line, without the leading '#'.
@@ -46,9 +45,7 @@ bool is_header(const std::string& text) {
   return first != std::string::npos && text[first] == '#';
 }
 
-bool is_blank(const std::string& text) {
-  return text.find_first_not_of(" \t\r") == std::string::npos;
-}
+bool is_blank(const std::string& text) { return text.find_first_not_of(" \t\r") == std::string::npos; }
 
 /// Parse a whole token as a finite double; false if it is not one.
 bool parse_double(const std::string& token, double& value) {
@@ -64,8 +61,10 @@ bool parse_double(const std::string& token, double& value) {
 /// The key -> value map of the two header lines.
 std::map<std::string, double> read_header(std::istream& in, const std::string& path) {
   std::string keys_line, values_line;
-  if (!get_line(in, keys_line) || !is_header(keys_line)) fail(path, 1, "expected the key line '# np1 np2 vf lx ly lz ...'");
-  if (!get_line(in, values_line) || !is_header(values_line)) fail(path, 2, "expected the value line '# <np1> <np2> ...'");
+  if (!get_line(in, keys_line) || !is_header(keys_line))
+    fail(path, 1, "expected the key line '# np1 np2 vf lx ly lz ...'");
+  if (!get_line(in, values_line) || !is_header(values_line))
+    fail(path, 2, "expected the value line '# <np1> <np2> ...'");
   const std::vector<std::string> keys = header_tokens(keys_line), values = header_tokens(values_line);
   if (keys.size() != values.size()) {
     fail(path, 2, std::to_string(values.size()) + " values for " + std::to_string(keys.size()) + " keys");
@@ -97,8 +96,9 @@ void check_header_volume_fraction(const std::map<std::string, double>& header, c
   if (header.count("vf") == 0 || conf.size() == 0) return;
   const double vf = header.at("vf"), body = conf.volume_fraction();
   if (!(std::abs(body - vf) <= 0.01 * std::abs(vf)))
-    fail(path, 2, "header vf = " + std::to_string(vf) + " but the particles listed fill " + std::to_string(body) +
-                      " of the box");
+    fail(path, 2,
+         "header vf = " + std::to_string(vf) + " but the particles listed fill " + std::to_string(body) +
+             " of the box");
 }
 
 }  // namespace
@@ -121,8 +121,10 @@ Configuration read_lfdem_configuration(std::istream& in, const std::string& path
   }
   // LF_DEM's shift along the flow direction: `disp` in generated files, `dispx` in others.
   double shift = 0.0;
-  if (header.count("dispx")) shift = header.at("dispx");
-  else if (header.count("disp")) shift = header.at("disp");
+  if (header.count("dispx"))
+    shift = header.at("dispx");
+  else if (header.count("disp"))
+    shift = header.at("disp");
   if (header.count("dispy") && header.at("dispy") != 0.0) {
     fail(path, 2, "dispy != 0 (shear not along x) is not supported");
   }
@@ -154,7 +156,8 @@ Configuration read_lfdem_configuration(std::istream& in, const std::string& path
     fail(path, 0, std::to_string(conf.size()) + " particle lines, header says np1 + np2 = " + std::to_string(expected));
   }
   check_header_volume_fraction(header, conf, path);
-  const std::string problem = implausibility(conf, [&](std::size_t k) { return "particle on line " + std::to_string(lines[k]); });
+  const std::string problem =
+      implausibility(conf, [&](std::size_t k) { return "particle on line " + std::to_string(lines[k]); });
   if (!problem.empty()) fail(path, 0, problem);
   // Wrapped only once checked: a coordinate of 1e300 must be refused, not folded into the box.
   const LeesEdwards le(conf.box, conf.strain);
@@ -186,8 +189,8 @@ void write_lfdem_configuration(const std::string& path, const Configuration& con
   if (!f) throw std::runtime_error("write_lfdem_configuration: cannot open " + tmp + " for writing");
   // Our box (lx, ly, lz) = their (lx, lz, ly).
   std::fprintf(f, "# np1 np2 vf lx ly lz vf1 vf2 disp\n");
-  std::fprintf(f, "# %zu %zu %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", n1, conf.size() - n1,
-               (v1 + v2) / volume, conf.box.lx, conf.box.lz, conf.box.ly, v1 / volume, v2 / volume, shift);
+  std::fprintf(f, "# %zu %zu %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", n1, conf.size() - n1, (v1 + v2) / volume,
+               conf.box.lx, conf.box.lz, conf.box.ly, v1 / volume, v2 / volume, shift);
   for (std::size_t k = 0; k < conf.size(); ++k) {
     const Vec3& p = conf.position[k];
     std::fprintf(f, "%.17g %.17g %.17g %.17g\n", p.x, p.z, p.y, conf.radius[k]);

@@ -12,7 +12,7 @@
 namespace jamflow {
 namespace {
 
-constexpr double kFarBoxes = 1e6;          // beyond this many box lengths a coordinate is damage
+constexpr double kFarBoxes = 1e6;  // beyond this many box lengths a coordinate is damage
 constexpr double kMinVolumeFraction = 1e-3;
 
 std::string number(double v) {

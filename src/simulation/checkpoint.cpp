@@ -36,8 +36,8 @@ void check_lengths(const std::string& path, std::size_t n_radius, std::size_t n_
     refuse(path, "dataset /particles/position holds " + std::to_string(n_position) + " values, expected 3 x " +
                      std::to_string(n_radius) + " (one row per entry of /particles/radius)");
   if (n_keys != 2 * n_state || n_xi != 3 * n_state)
-    refuse(path, "datasets /contacts/gids, /contacts/xi_t, /contacts/state disagree (" + std::to_string(n_keys) +
-                     ", " + std::to_string(n_xi) + ", " + std::to_string(n_state) + " values; expected 2:3:1)");
+    refuse(path, "datasets /contacts/gids, /contacts/xi_t, /contacts/state disagree (" + std::to_string(n_keys) + ", " +
+                     std::to_string(n_xi) + ", " + std::to_string(n_state) + " values; expected 2:3:1)");
 }
 
 /// Contacts name particles of this checkpoint, once each (lo < hi), in a known state.
@@ -59,7 +59,8 @@ void check_contacts(const std::string& path, const Checkpoint& c) {
 /// Scalars the run continues from: a NaN time or stiffness would only fail later, unexplained.
 void check_scalars(const std::string& path, const Checkpoint& c) {
   auto finite = [&](const char* name, double v) {
-    if (!std::isfinite(v)) refuse(path, std::string("attribute ") + name + " = " + std::to_string(v) + " is not finite");
+    if (!std::isfinite(v))
+      refuse(path, std::string("attribute ") + name + " = " + std::to_string(v) + " is not finite");
   };
   finite("strain", c.configuration.strain);
   finite("strain_start", c.strain_start);
@@ -82,8 +83,7 @@ void check_scalars(const std::string& path, const Checkpoint& c) {
 
 void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::SimulationState& st,
                       const parallel::ColumnDecomposition& dec, double kn, const Clocks& clocks,
-                      const std::vector<double>& flow_state, double strain_start,
-                      std::function<void()> before_write) {
+                      const std::vector<double>& flow_state, double strain_start, std::function<void()> before_write) {
   const ParticleStore& s = st.particles;
   const bool root = dec.rank() == 0;
   io::H5Writer w(comm, path, std::move(before_write));
@@ -182,8 +182,9 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   }
   check_scalars(path, c);
   check_contacts(path, c);
-  const std::string problem = implausibility(
-      c.configuration, [](std::size_t k) { return "particle " + std::to_string(k) + " (/particles row " + std::to_string(k) + ")"; });
+  const std::string problem = implausibility(c.configuration, [](std::size_t k) {
+    return "particle " + std::to_string(k) + " (/particles row " + std::to_string(k) + ")";
+  });
   if (!problem.empty()) refuse(path, problem);
   return c;
 }

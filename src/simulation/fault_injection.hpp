@@ -47,7 +47,7 @@ class FaultInjector {
   enum class Action { none, throw_late, throw_early, kill };
   std::string spec_;
   parallel::Stage stage_ = parallel::Stage::step;
-  bool mine_ = false;          ///< the fault is for this rank
+  bool mine_ = false;           ///< the fault is for this rank
   bool by_occurrence_ = false;  ///< WHEN = #N
   long long when_ = 0;
   Action action_ = Action::none;

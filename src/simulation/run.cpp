@@ -4,14 +4,15 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "fault_injection.hpp"
 #include "jamflow/dynamics/integrator.hpp"
 #include "jamflow/hydro/solve_diagnostics.hpp"
 #include "jamflow/input_error.hpp"
@@ -24,7 +25,6 @@
 #include "jamflow/simulation/flow_state.hpp"
 #include "jamflow/simulation/solver_options.hpp"
 #include "jamflow/simulation/statistics.hpp"
-#include "fault_injection.hpp"
 
 namespace jamflow::simulation {
 
@@ -218,9 +218,8 @@ int Run::start_fresh() {
   // The configuration is read and checked before anything is written: a bad file leaves
   // no run folder behind that a campaign would take for a started run.
   Configuration config = initial_configuration(scene_);
-  check_box(config, scene_.particles.configuration.empty()
-                        ? "jamflow run: generated configuration"
-                        : "LF_DEM configuration " + scene_.particles.configuration);
+  check_box(config, scene_.particles.configuration.empty() ? "jamflow run: generated configuration"
+                                                           : "LF_DEM configuration " + scene_.particles.configuration);
   if (root()) {
     io::ensure_directory(paths_.dir);
     io::write_file_atomically(paths_.scene(), config::to_toml(scene_));
@@ -302,7 +301,8 @@ void Run::write_row() {
   r.min_gap = o.min_gap;
   r.max_overlap = std::max(o.max_overlap, clocks_.interval.max_overlap);
   r.dt = clocks_.interval.mean_dt();
-  r.cg_iterations = clocks_.interval.steps > 0 ? static_cast<double>(clocks_.interval.cg) / clocks_.interval.steps : m.cg_iterations;
+  r.cg_iterations = clocks_.interval.steps > 0 ? static_cast<double>(clocks_.interval.cg) / clocks_.interval.steps
+                                               : m.cg_iterations;
   r.kn = model_.contact.kn;
   rows_.push_back(r);
   // Only rank 0 writes: an I/O error there is agreed on before anything collective follows.
@@ -354,9 +354,10 @@ void Run::checkpoint() {
 void Run::snapshot() {
   io::PairRecords pairs;
   const ParticleStore& s = state_.particles;
-  const auto ps = pairs::evaluate_pairs(state_.le, s, domain_->pairs(),
-                                        pairs::matrix_pairs(state_.le, s, domain_->pairs(), model_, domain_->list().skin()),
-                                        model_);
+  const auto ps =
+      pairs::evaluate_pairs(state_.le, s, domain_->pairs(),
+                            pairs::matrix_pairs(state_.le, s, domain_->pairs(), model_, domain_->list().skin()),
+                            model_);
   for (const auto& k : model_.forces) pairs.kind_names.push_back(k->name());
   pairs::visit_pair_forces(s, ps, state_.contacts, model_,
                            [&](std::size_t k, const pairs::PairState& p, const interactions::PairForceTorque& f) {
@@ -391,9 +392,8 @@ void Run::progress(bool force) {
   const double eta_s = done > 0 ? (total - done) * now / done : 0.0;
   const char* state = detector_->arrested(0.0) ? "arrested" : "flowing";
   fmt::print("strain {:8.4f}/{:g}  rate {:10.4e}  eta_r {:9.3e}  {:8s}  step {:7d}  dt {:8.2e}  ETA {:6.0f} s\n",
-             run_strain(), total, rows_.empty() ? 0.0 : rows_.back().rate,
-             rows_.empty() ? 0.0 : rows_.back().eta_r, state, state_.step,
-             clocks_.interval.mean_dt(), eta_s);
+             run_strain(), total, rows_.empty() ? 0.0 : rows_.back().rate, rows_.empty() ? 0.0 : rows_.back().eta_r,
+             state, state_.step, clocks_.interval.mean_dt(), eta_s);
   std::fflush(stdout);
 }
 
@@ -457,8 +457,10 @@ int Run::loop() {
       if (wall[1]) {
         checkpoint();
         if (root())
-          fmt::print(stderr, "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
-                             "`jamflow run --restart {}`\n", scene_.run.wall_limit, run_strain(), paths_.dir);
+          fmt::print(stderr,
+                     "jamflow run: wall-clock limit {} s reached at strain {:.6g}; restart with "
+                     "`jamflow run --restart {}`\n",
+                     scene_.run.wall_limit, run_strain(), paths_.dir);
         return kWallLimit;
       }
       if (wall[0]) checkpoint();
@@ -504,8 +506,11 @@ bool Run::target_error_reached() const {
 }
 
 void Run::write_failure(const std::string& why, Stage stage, int rank) const {
-  nlohmann::json j = {{"error", why}, {"stage", parallel::to_string(stage)}, {"strain", run_strain()},
-                      {"step", state_.step}, {"time", state_.time}};
+  nlohmann::json j = {{"error", why},
+                      {"stage", parallel::to_string(stage)},
+                      {"strain", run_strain()},
+                      {"step", state_.step},
+                      {"time", state_.time}};
   if (rank >= 0) j["rank"] = rank;
   try {
     io::write_file_atomically(paths_.failure(), j.dump(2) + "\n");
@@ -527,8 +532,8 @@ int Run::fail_agreed(const AgreedFailure& e) {
 int Run::fail_alone(const std::string& why) {
   // Outside every stage (should not happen; an internal inconsistency): the others may wait
   // in a collective call, so record it here and stop every rank rather than hang.
-  std::fprintf(stderr, "jamflow run: rank %d failed at strain %.6g, step %lld: %s\n", rank_, run_strain(),
-               state_.step, why.c_str());
+  std::fprintf(stderr, "jamflow run: rank %d failed at strain %.6g, step %lld: %s\n", rank_, run_strain(), state_.step,
+               why.c_str());
   write_failure(why, Stage::step, rank_);
   if (size_ > 1) MPI_Abort(comm_, kFailed);
   return kFailed;
@@ -554,17 +559,22 @@ void Run::gather_rank_loads() {
   // decomposition (a ghost partner: evaluated on both ranks), and this rank's seconds per phase.
   const auto& list = domain_->pairs();
   const std::size_t n_owned = state_.particles.n_owned;
-  const auto cut = std::count_if(list.begin(), list.end(), [&](const neighbour::Pair& p) {
-    return p.i >= n_owned || p.j >= n_owned;
-  });
+  const auto cut = std::count_if(list.begin(), list.end(),
+                                 [&](const neighbour::Pair& p) { return p.i >= n_owned || p.j >= n_owned; });
   const std::vector<double> mine = {static_cast<double>(n_owned),
                                     static_cast<double>(state_.particles.n_ghost()),
-                                    timings_.assembly, timings_.solve, timings_.pairs, timings_.stress,
-                                    timings_.halo, timings_.neighbour, timings_.local,
-                                    static_cast<double>(list.size()), static_cast<double>(cut)};
+                                    timings_.assembly,
+                                    timings_.solve,
+                                    timings_.pairs,
+                                    timings_.stress,
+                                    timings_.halo,
+                                    timings_.neighbour,
+                                    timings_.local,
+                                    static_cast<double>(list.size()),
+                                    static_cast<double>(cut)};
   rank_loads_.assign(root() ? mine.size() * size_ : 0, 0.0);
-  MPI_Gather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, rank_loads_.data(),
-             static_cast<int>(mine.size()), MPI_DOUBLE, 0, comm_);
+  MPI_Gather(mine.data(), static_cast<int>(mine.size()), MPI_DOUBLE, rank_loads_.data(), static_cast<int>(mine.size()),
+             MPI_DOUBLE, 0, comm_);
 }
 
 nlohmann::json Run::rank_loads_json() const {
@@ -577,9 +587,18 @@ nlohmann::json Run::rank_loads_json() const {
   for (int r = 0; r < size_; ++r) {
     const double* v = rank_loads_.data() + r * kFields;
     const double busy = v[2] + v[3] + v[4] + v[5] + v[6];
-    per_rank.push_back({{"owned", v[0]}, {"ghosts", v[1]}, {"pairs", v[9]}, {"cut_pairs", v[10]},
-                        {"seconds", {{"assembly", v[2]}, {"solve", v[3]}, {"pairs", v[4]}, {"stress", v[5]},
-                                     {"halo", v[6]}, {"neighbour", v[7]}, {"local", v[8]}}}});
+    per_rank.push_back({{"owned", v[0]},
+                        {"ghosts", v[1]},
+                        {"pairs", v[9]},
+                        {"cut_pairs", v[10]},
+                        {"seconds",
+                         {{"assembly", v[2]},
+                          {"solve", v[3]},
+                          {"pairs", v[4]},
+                          {"stress", v[5]},
+                          {"halo", v[6]},
+                          {"neighbour", v[7]},
+                          {"local", v[8]}}}});
     owned_max = std::max(owned_max, v[0]);
     owned_sum += v[0];
     busy_max = std::max(busy_max, busy);
@@ -589,8 +608,10 @@ nlohmann::json Run::rank_loads_json() const {
   }
   auto max_over_mean = [this](double max, double sum) { return sum > 0 ? max * size_ / sum : 1.0; };
   return {{"per_rank", per_rank},
-          {"imbalance", {{"owned", max_over_mean(owned_max, owned_sum)}, {"busy", max_over_mean(busy_max, busy_sum)},
-                         {"local", max_over_mean(local_max, local_sum)}}}};
+          {"imbalance",
+           {{"owned", max_over_mean(owned_max, owned_sum)},
+            {"busy", max_over_mean(busy_max, busy_sum)},
+            {"local", max_over_mean(local_max, local_sum)}}}};
 }
 
 nlohmann::json Run::dt_limits_json() const {
@@ -620,8 +641,11 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["frictional_fraction"] = estimate_json(ss.frictional_fraction);
   j["contacts_per_particle"] = estimate_json(ss.contacts_per_particle);
   j["max_overlap"] = estimate_json(ss.max_overlap);
-  j["statistics"] = {{"transient", scene_.statistics.transient}, {"blocks", ss.blocks},
-                     {"rows", ss.rows_used}, {"strain_from", ss.strain_from}, {"strain_to", ss.strain_to},
+  j["statistics"] = {{"transient", scene_.statistics.transient},
+                     {"blocks", ss.blocks},
+                     {"rows", ss.rows_used},
+                     {"strain_from", ss.strain_from},
+                     {"strain_to", ss.strain_to},
                      {"decorrelation_strain", ss.decorrelation_strain},
                      // An arrested run has no steady flow: its averages describe the approach to arrest.
                      {"meaning", state == FlowState::flowing ? "steady state after the transient"
@@ -643,20 +667,26 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"restructures", timings_.restructures},
                       {"preconditioner_fallbacks", solver_->mobility().preconditioner_fallbacks()},
                       {"dt_limits", dt_limits_json()},
-                      {"seconds", {{"total", timings_.total}, {"assembly", timings_.assembly},
-                                   {"solve", timings_.solve}, {"stress", timings_.stress},
-                                   {"pairs", timings_.pairs}, {"rebuild", timings_.rebuild},
-                                   {"halo", timings_.halo}, {"neighbour", timings_.neighbour},
-                                   {"startup", timings_.startup},
-                                   {"output", timings_.output}}},
+                      {"seconds",
+                       {{"total", timings_.total},
+                        {"assembly", timings_.assembly},
+                        {"solve", timings_.solve},
+                        {"stress", timings_.stress},
+                        {"pairs", timings_.pairs},
+                        {"rebuild", timings_.rebuild},
+                        {"halo", timings_.halo},
+                        {"neighbour", timings_.neighbour},
+                        {"startup", timings_.startup},
+                        {"output", timings_.output}}},
                       {"ranks", size_}};
   t.update(rank_loads_json());
   io::write_file_atomically(paths_.timings(), t.dump(2) + "\n");
   if (!opt_.quiet && !scene_.run.quiet)
-    fmt::print("{}: stress {:g} sigma0, rate {:.4g} +- {:.2g}, eta_r {:.4g} +- {:.2g}, {} steps, {:.1f} s on {} rank(s)"
-               " -> {}\n",
-               to_string(state), stress, ss.rate.mean, ss.rate.stderr, ss.eta_r.mean, ss.eta_r.stderr, state_.step,
-               timings_.total, size_, paths_.summary());
+    fmt::print(
+        "{}: stress {:g} sigma0, rate {:.4g} +- {:.2g}, eta_r {:.4g} +- {:.2g}, {} steps, {:.1f} s on {} rank(s)"
+        " -> {}\n",
+        to_string(state), stress, ss.rate.mean, ss.rate.stderr, ss.eta_r.mean, ss.eta_r.stderr, state_.step,
+        timings_.total, size_, paths_.summary());
 }
 
 }  // namespace

@@ -14,8 +14,9 @@ namespace jamflow::simulation {
 namespace {
 // The columns before and after the contributions' eta_<name>.
 const std::vector<std::string> kLeading = {"strain", "time", "rate", "stress", "eta_r"};
-const std::vector<std::string> kTrailing = {"N1", "N2", "pressure", "contacts_per_particle", "frictional_fraction",
-                                            "min_gap", "max_overlap", "dt", "cg_iterations", "kn"};
+const std::vector<std::string> kTrailing = {
+    "N1",      "N2",          "pressure", "contacts_per_particle", "frictional_fraction",
+    "min_gap", "max_overlap", "dt",       "cg_iterations",         "kn"};
 }  // namespace
 
 std::vector<std::string> rheology_header(const std::vector<std::string>& contributions) {
@@ -30,7 +31,8 @@ std::vector<std::string> contributions_of_header(const std::vector<std::string>&
   if (header.size() < fixed) throw std::invalid_argument("not a rheology header: too few columns");
   std::vector<std::string> names;
   for (std::size_t k = kLeading.size(); k < header.size() - kTrailing.size(); ++k) {
-    if (header[k].rfind("eta_", 0) != 0) throw std::invalid_argument("not a rheology header: column '" + header[k] + "'");
+    if (header[k].rfind("eta_", 0) != 0)
+      throw std::invalid_argument("not a rheology header: column '" + header[k] + "'");
     names.push_back(header[k].substr(4));
   }
   if (rheology_header(names) != header) throw std::invalid_argument("not a rheology header");
@@ -51,8 +53,8 @@ RheologyRow from_values(const std::vector<double>& v, std::size_t n_parts) {
     throw std::invalid_argument("rheology row: wrong number of columns");
   RheologyRow r;
   double* lead[] = {&r.strain, &r.time, &r.rate, &r.stress, &r.eta_r};
-  double* trail[] = {&r.N1, &r.N2, &r.pressure, &r.contacts_per_particle, &r.frictional_fraction,
-                     &r.min_gap, &r.max_overlap, &r.dt, &r.cg_iterations, &r.kn};
+  double* trail[] = {&r.N1,      &r.N2,          &r.pressure, &r.contacts_per_particle, &r.frictional_fraction,
+                     &r.min_gap, &r.max_overlap, &r.dt,       &r.cg_iterations,         &r.kn};
   std::size_t k = 0;
   for (double* f : lead) *f = v[k++];
   r.eta_parts.assign(v.begin() + static_cast<std::ptrdiff_t>(k), v.begin() + static_cast<std::ptrdiff_t>(k + n_parts));

@@ -26,8 +26,8 @@ VelocityStress velocity_stress(const ParticleStore& s, const std::vector<pairs::
       // Dashpot force on i from the full relative motion (non-affine + affine), docs/method.md sections 3.3 and 8.2:
       // only i's block rows are needed.
       const Vec3 du_aff = LeesEdwards::affine_relative_velocity(p.r, affine_rate);
-      const auto f = interactions::resistive_forces(p.blocks(interactions::BlockRows::of_i), u[p.i],
-                                                    w[p.i] + omega_inf, u[p.j] + du_aff, w[p.j] + omega_inf);
+      const auto f = interactions::resistive_forces(p.blocks(interactions::BlockRows::of_i), u[p.i], w[p.i] + omega_inf,
+                                                    u[p.j] + du_aff, w[p.j] + omega_inf);
       out.dashpot += interactions::pair_force_stress(p.r, f.fi);
     }
   }

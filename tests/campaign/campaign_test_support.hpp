@@ -12,8 +12,7 @@ namespace jamflow::campaign::testing {
 /// A fresh, empty folder under the system temp dir, unique per process and name.
 inline std::filesystem::path scratch_dir(const std::string& name) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() /
-                       ("jamflow_campaign_" + std::to_string(::getpid()) + "_" + name);
+  const fs::path dir = fs::temp_directory_path() / ("jamflow_campaign_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

@@ -146,9 +146,11 @@ TEST(BoundaryCommand, FlowingProbesContinueFromTheNearestLowerFlowingOne) {
   for (const char* first : {"0.1_seed1", "100_seed1", "3.16_seed1", "0.562_seed1", "0.365_seed1"})
     EXPECT_EQ(start_line(log, first).find("--continue-from"), std::string::npos) << start_line(log, first);
   EXPECT_NE(start_line(log, "17.8_seed1").find("--continue-from " + (c->out / "probes" / "3.16_seed1").string()),
-            std::string::npos) << start_line(log, "17.8_seed1");
+            std::string::npos)
+      << start_line(log, "17.8_seed1");
   EXPECT_NE(start_line(log, "11.6_seed1").find("--continue-from " + (c->out / "probes" / "7.5_seed1").string()),
-            std::string::npos) << read_text(log);
+            std::string::npos)
+      << read_text(log);
   for (const auto& p : report_of(*c)["probes"])
     if (p["folder"] == "probes/17.8_seed1") {
       EXPECT_EQ(p["continued_from"], "probes/3.16_seed1");
@@ -224,8 +226,15 @@ TEST(BoundaryCommand, BadInputIsOneLineAndExit2BeforeAnyRun) {
       {[](BoundaryOptions& o) { o.from = std::nan(""); }, "--from: missing"},
       {[](BoundaryOptions& o) { o.to = 0.05; }, "--to 0.05: not above --from 0.1"},
       {[](BoundaryOptions& o) { o.find = "sideways"; }, "--find sideways: unknown; allowed: yield, jam, both"},
-      {[](BoundaryOptions& o) { o.seeds = {1, 1}; }, "--seeds 1: given twice"},
-      {[](BoundaryOptions& o) { o.max_runs = 3; o.seeds = {1, 2}; }, "--max-runs 3"},
+      {[](BoundaryOptions& o) {
+         o.seeds = {1, 1};
+       },
+       "--seeds 1: given twice"},
+      {[](BoundaryOptions& o) {
+         o.max_runs = 3;
+         o.seeds = {1, 2};
+       },
+       "--max-runs 3"},
       {[](BoundaryOptions& o) { o.sets = {"particles.volume_fraction=0.9"}; }, "particles.volume_fraction"},
       {[](BoundaryOptions& o) { o.to = 1e7; }, "--to 10000000: scene: shear.stress"},
       {[&](BoundaryOptions& o) { o.scene_file = (c->dir / "missing.toml").string(); }, "cannot read"},

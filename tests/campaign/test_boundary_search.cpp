@@ -52,8 +52,10 @@ TEST(BoundarySearch, MonotoneStatesGiveIntervalsThatHoldTheBoundaries) {
       for (double ratio : {1.05, 1.2, 1.5, 2.0}) {
         const Window w{yield, jam};
         std::map<double, StressVerdict> known;
-        const SearchPlan p = run_search(settings(0.01, 100, ratio), [&](double s) { return one_seed(w(s)); }, &known);
-        SCOPED_TRACE("yield " + std::to_string(yield) + " jam " + std::to_string(jam) + " ratio " + std::to_string(ratio));
+        const SearchPlan p = run_search(
+            settings(0.01, 100, ratio), [&](double s) { return one_seed(w(s)); }, &known);
+        SCOPED_TRACE("yield " + std::to_string(yield) + " jam " + std::to_string(jam) + " ratio " +
+                     std::to_string(ratio));
         ASSERT_TRUE(p.yield && p.jam);
         EXPECT_TRUE(p.anomalies.empty());
         // unyielded at lo, flowing at hi: lo < yield <= hi; flowing at lo, jammed at hi: lo <= jam < hi.
@@ -84,7 +86,12 @@ TEST(BoundarySearch, WorkedCaseProbesElevenStresses) {
   // The case of docs/boundary.md and of the command test: 0.1 and 100, then 3.16 flows;
   // four halvings of [0.1, 3.16] and four of [3.16, 100] reach ratio 1.5.
   std::map<double, StressVerdict> known;
-  const SearchPlan p = run_search(settings(0.1, 100, 1.5), [](double s) { return one_seed(Window{0.37, 12.5}(s)); }, &known);
+  const SearchPlan p = run_search(
+      settings(0.1, 100, 1.5),
+      [](double s) {
+        return one_seed(Window{0.37, 12.5}(s));
+      },
+      &known);
   EXPECT_EQ(known.size(), 11u);
   ASSERT_EQ(p.yield->stresses.size(), 7u);
   ASSERT_EQ(p.jam->stresses.size(), 7u);
@@ -97,8 +104,12 @@ TEST(BoundarySearch, WorkedCaseProbesElevenStresses) {
 
 TEST(BoundarySearch, OneBoundaryAloneCostsLess) {
   std::map<double, StressVerdict> known;
-  const SearchPlan p =
-      run_search(settings(0.1, 100, 1.5, Find::yield), [](double s) { return one_seed(Window{0.37, 12.5}(s)); }, &known);
+  const SearchPlan p = run_search(
+      settings(0.1, 100, 1.5, Find::yield),
+      [](double s) {
+        return one_seed(Window{0.37, 12.5}(s));
+      },
+      &known);
   EXPECT_FALSE(p.jam);
   ASSERT_TRUE(p.yield);
   EXPECT_EQ(known.size(), 7u);
@@ -176,7 +187,12 @@ TEST(BoundarySearch, TheBudgetStopsTheSearchWithAnHonestInterval) {
   SearchSettings s = settings(0.1, 100, 1.5);
   s.max_stresses = 6;
   std::map<double, StressVerdict> known;
-  const SearchPlan p = run_search(s, [](double x) { return one_seed(Window{0.37, 12.5}(x)); }, &known);
+  const SearchPlan p = run_search(
+      s,
+      [](double x) {
+        return one_seed(Window{0.37, 12.5}(x));
+      },
+      &known);
   EXPECT_EQ(known.size(), 6u);
   EXPECT_EQ(p.yield->status, BoundaryStatus::budget);
   EXPECT_EQ(p.jam->status, BoundaryStatus::budget);
@@ -230,16 +246,15 @@ TEST(BoundarySearch, NonMonotoneAnswersAreReportedNotHidden) {
   EXPECT_NE(p.anomalies.front().find("flowing at"), std::string::npos);
   EXPECT_NE(p.anomalies.front().find("unyielded at 7.5"), std::string::npos) << p.anomalies.front();
   // Inverted ends: jammed at the low end, unyielded at the high one.
-  p = run_search(settings(1, 10, 1.5), [](double s) {
-    return one_seed(s < 5 ? FlowState::shear_jammed : FlowState::unyielded);
-  });
+  p = run_search(settings(1, 10, 1.5),
+                 [](double s) { return one_seed(s < 5 ? FlowState::shear_jammed : FlowState::unyielded); });
   EXPECT_EQ(p.anomalies.size(), 1u);
   EXPECT_EQ(p.yield->status, BoundaryStatus::below_range);
 }
 
 TEST(BoundarySearch, OrderInversionsNameEachDecrease) {
-  const auto lines = order_inversions({{2.0, Side::below}, {1.0, Side::inside}, {3.0, Side::inside}, {4.0, Side::below}},
-                                      "seed 2");
+  const auto lines =
+      order_inversions({{2.0, Side::below}, {1.0, Side::inside}, {3.0, Side::inside}, {4.0, Side::below}}, "seed 2");
   ASSERT_EQ(lines.size(), 2u);
   EXPECT_EQ(lines[0], "seed 2: flowing at 1 but unyielded at 2 above it");
   EXPECT_EQ(lines[1], "seed 2: flowing at 3 but unyielded at 4 above it");

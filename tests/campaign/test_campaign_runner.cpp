@@ -63,8 +63,8 @@ class FakeEnv {
     ::unsetenv("FAKE_JAMFLOW_JAM");
   }
   ~FakeEnv() {
-    for (const char* v : {"FAKE_JAMFLOW_LOG", "FAKE_JAMFLOW_SLEEP", "FAKE_JAMFLOW_FAIL", "FAKE_JAMFLOW_STOP",
-                          "FAKE_JAMFLOW_JAM"})
+    for (const char* v :
+         {"FAKE_JAMFLOW_LOG", "FAKE_JAMFLOW_SLEEP", "FAKE_JAMFLOW_FAIL", "FAKE_JAMFLOW_STOP", "FAKE_JAMFLOW_JAM"})
       ::unsetenv(v);
   }
 };

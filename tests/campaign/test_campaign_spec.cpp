@@ -96,9 +96,9 @@ friction = 0.5
   const auto scenes = validate_points(spec, points);
   ASSERT_EQ(scenes.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(scenes[i].shear.strain, 2.0);           // fixed
-    EXPECT_EQ(scenes[i].contact.friction, 0.5);       // fixed, sub-table form
-    EXPECT_EQ(scenes[i].particles.count, 100);        // base scene
+    EXPECT_EQ(scenes[i].shear.strain, 2.0);      // fixed
+    EXPECT_EQ(scenes[i].contact.friction, 0.5);  // fixed, sub-table form
+    EXPECT_EQ(scenes[i].particles.count, 100);   // base scene
     EXPECT_EQ(scenes[i].particles.volume_fraction, *spec.axes[0].values[i].number);
   }
 }
@@ -112,7 +112,7 @@ TEST(CampaignSpec, InvalidAxisKeyIsOneLineNamingTheKey) {
 
 TEST(CampaignSpec, InvalidValuesAreCaughtByValidatingEveryPoint) {
   const std::string e = error_of("badvalue", "[sweep]\n\"particles.volume_fraction\" = [0.56, 0.70]\n");
-  EXPECT_NE(e.find("phi0.7"), std::string::npos) << e;  // the point
+  EXPECT_NE(e.find("phi0.7"), std::string::npos) << e;                     // the point
   EXPECT_NE(e.find("particles.volume_fraction"), std::string::npos) << e;  // the key
   EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   const std::string t = error_of("badtype", "[sweep]\n\"particles.count\" = [500.5]\n");
@@ -121,23 +121,28 @@ TEST(CampaignSpec, InvalidValuesAreCaughtByValidatingEveryPoint) {
 
 TEST(CampaignSpec, OtherErrors) {
   EXPECT_NE(error_of("dup", "[sweep]\n\"shear.stress\" = [1, 1]\n").find("duplicate"), std::string::npos);
-  EXPECT_NE(error_of("both", "[sweep]\n\"shear.stress\" = [1]\n[fixed]\n\"shear.stress\" = 2\n").find("fixed.shear.stress"),
-            std::string::npos);
-  EXPECT_NE(error_of("logneg", "[sweep]\n\"shear.stress\" = { log_from = -1, log_to = 1, points = 3 }\n").find("positive"),
-            std::string::npos);
-  EXPECT_NE(error_of("cont", "[sweep]\n\"particles.seed\" = [1, 2]\n[options]\ncontinuation = true\n").find("options.continuation"),
+  EXPECT_NE(
+      error_of("both", "[sweep]\n\"shear.stress\" = [1]\n[fixed]\n\"shear.stress\" = 2\n").find("fixed.shear.stress"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of("logneg", "[sweep]\n\"shear.stress\" = { log_from = -1, log_to = 1, points = 3 }\n").find("positive"),
+      std::string::npos);
+  EXPECT_NE(error_of("cont", "[sweep]\n\"particles.seed\" = [1, 2]\n[options]\ncontinuation = true\n")
+                .find("options.continuation"),
             std::string::npos);
   EXPECT_NE(error_of("unknown", "[options]\nfoo = 1\n").find("options.foo"), std::string::npos);
   const std::string stress_sweep = "[sweep]\n\"shear.stress\" = [1, 2]\n[options]\n";
   EXPECT_NE(error_of("from_value", stress_sweep + "continuation = true\ncontinue_from = \"lowest\"\n")
                 .find("options.continue_from: unknown value \"lowest\"; allowed: \"previous\", \"last_flowing\""),
             std::string::npos);
-  EXPECT_NE(error_of("from_alone", stress_sweep + "continue_from = \"last_flowing\"\n").find("needs continuation = true"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("from_alone", stress_sweep + "continue_from = \"last_flowing\"\n").find("needs continuation = true"),
+      std::string::npos);
   EXPECT_NE(error_of("empty", "[sweep]\n\"shear.stress\" = []\n").find("sweep.shear.stress"), std::string::npos);
   // Three 10000-point ranges are 1e12 points: refused before any is expanded or validated.
   const std::string range = " = { from = 1, to = 2, points = 10000 }\n";
-  EXPECT_EQ(error_of("huge", "[sweep]\n\"shear.stress\"" + range + "\"contact.kn\"" + range + "\"particles.seed\"" + range),
+  EXPECT_EQ(error_of("huge",
+                     "[sweep]\n\"shear.stress\"" + range + "\"contact.kn\"" + range + "\"particles.seed\"" + range),
             "campaign: sweep: 1e+12 points; allowed: at most 100000 points in all");
   try {
     campaign_from_string("[campaign]\nname = \"x\"\nbase = \"missing.toml\"\n", "/tmp/none/c.toml");
@@ -163,7 +168,8 @@ TEST(CampaignSpec, FolderNamesAreStableAndUnique) {
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].folder, b[i].folder);
     names.insert(a[i].folder);
-    for (char c : a[i].folder) EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(c)) || std::string("._+-").find(c) != std::string::npos);
+    for (char c : a[i].folder)
+      EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(c)) || std::string("._+-").find(c) != std::string::npos);
   }
   EXPECT_EQ(names.size(), a.size());
   EXPECT_EQ(a[0].folder, "phi0.56_FA0_N500_mu1_stress0.01");
@@ -213,16 +219,18 @@ continuation = true
   auto spec = spec_with("source", text);
   const auto points = expand_points(spec);
   // Chain 0: 0.1 flowed, 1 jammed, 2 flowed. Chain 1: 0.1 unyielded, 1 jammed.
-  const std::vector<std::string> states = {"flowing", "shear_jammed", "flowing", "", "unyielded", "shear_jammed", "", ""};
+  const std::vector<std::string> states = {"flowing",   "shear_jammed", "flowing", "",
+                                           "unyielded", "shear_jammed", "",        ""};
   EXPECT_EQ(continuation_source(spec, points, 2, states), std::optional<std::size_t>(1));  // previous: the jammed one
   spec.continue_from = ContinueFrom::last_flowing;
-  EXPECT_EQ(continuation_source(spec, points, 0, states), std::nullopt);                   // chain start
+  EXPECT_EQ(continuation_source(spec, points, 0, states), std::nullopt);  // chain start
   EXPECT_EQ(continuation_source(spec, points, 1, states), std::optional<std::size_t>(0));
   EXPECT_EQ(continuation_source(spec, points, 2, states), std::optional<std::size_t>(0));  // over the jammed 1
   EXPECT_EQ(continuation_source(spec, points, 3, states), std::optional<std::size_t>(2));
   EXPECT_EQ(continuation_source(spec, points, 6, states), std::nullopt);  // nothing below flowed: own scene
   EXPECT_EQ(continuation_source(spec, points, 5, states), std::nullopt);  // never into the other chain
-  EXPECT_EQ(spec_with("source2", text + "continue_from = \"last_flowing\"\n").continue_from, ContinueFrom::last_flowing);
+  EXPECT_EQ(spec_with("source2", text + "continue_from = \"last_flowing\"\n").continue_from,
+            ContinueFrom::last_flowing);
 }
 
 TEST(CampaignSpec, ShellQuote) {
@@ -237,5 +245,6 @@ TEST(CampaignSpec, ExampleCampaignsValidate) {
     const auto points = expand_points(spec);
     EXPECT_EQ(validate_points(spec, points).size(), points.size()) << name;
   }
-  EXPECT_EQ(expand_points(load_campaign(std::string(JAMFLOW_SOURCE_DIR) + "/campaigns/prl_flow_curves.toml")).size(), 240u);
+  EXPECT_EQ(expand_points(load_campaign(std::string(JAMFLOW_SOURCE_DIR) + "/campaigns/prl_flow_curves.toml")).size(),
+            240u);
 }

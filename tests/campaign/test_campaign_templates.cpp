@@ -124,7 +124,9 @@ TEST_P(RealSizeCampaign, ScriptIsValidBashAndCarriesEveryPointOnce) {
   } else {
     EXPECT_NE(text.find("seq 0 $((240 - 1))"), std::string::npos);
   }
-  if (kind != "mpirun") { EXPECT_NE(text.find("module load openmpi/4.1\nmodule load petsc/3.18\n"), std::string::npos); }
+  if (kind != "mpirun") {
+    EXPECT_NE(text.find("module load openmpi/4.1\nmodule load petsc/3.18\n"), std::string::npos);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, RealSizeCampaign, ::testing::Values("slurm", "pbs", "mpirun"));
@@ -170,8 +172,10 @@ launcher = "env"
   const std::string chain_log = read_text(log);
   const std::string previous = (job / "phi0.58_stress0.1").string();
   EXPECT_NE(chain_log.find("start phi0.58_stress1 fresh particles.volume_fraction=0.58 shear.stress=1 "
-                           "--continue-from " + previous),
-            std::string::npos) << chain_log;
+                           "--continue-from " +
+                           previous),
+            std::string::npos)
+      << chain_log;
   // The sequential script then runs the rest and skips what is finished.
   ASSERT_EQ(sh(env + "bash '" + (job / "run_all.sh").string() + "' > /dev/null"), 0);
   for (const char* f : {"phi0.56_stress0.1", "phi0.56_stress1", "phi0.58_stress0.1", "phi0.58_stress1"})
@@ -185,7 +189,9 @@ launcher = "env"
   EXPECT_NE(read_text(log).find("start phi0.56_stress1 restart"), std::string::npos);
   // A failing point makes the script fail with the engine's code.
   fs::remove(job / "phi0.56_stress1" / "summary.json");
-  EXPECT_EQ(sh("FAKE_JAMFLOW_FAIL=phi0.56_stress1 " + env + "bash '" + (job / "run_all.sh").string() + "' > /dev/null 2>&1"), 3);
+  EXPECT_EQ(sh("FAKE_JAMFLOW_FAIL=phi0.56_stress1 " + env + "bash '" + (job / "run_all.sh").string() +
+               "' > /dev/null 2>&1"),
+            3);
 }
 
 TEST(JobTemplates, LastFlowingContinuationStepsOverAnArrestedPoint) {
@@ -207,9 +213,11 @@ launcher = "env"
             0);
   const std::string text = read_text(log);
   EXPECT_NE(text.find("start stress1 fresh shear.stress=1 --continue-from " + (job / "stress0.1").string() + "\n"),
-            std::string::npos) << text;
+            std::string::npos)
+      << text;
   EXPECT_NE(text.find("start stress2 fresh shear.stress=2 --continue-from " + (job / "stress0.1").string() + "\n"),
-            std::string::npos) << text;  // over the jammed stress1
+            std::string::npos)
+      << text;  // over the jammed stress1
 }
 
 TEST(JobTemplates, SubstituteRefusesUnknownPlaceholders) {

@@ -114,16 +114,15 @@ TEST(SceneDefaults, MinimalFixtureFileLoads) {
 // ------------------------------------------------------------------------------------------
 
 TEST(SceneOverrides, EachValueType) {
-  const Scene s = scene_from_string(
-      "[particles]\ncount = 100\n[shear]\nstress = 5\n",
-      {"particles.count=250",                 // integer, wins over the file
-       "shear.stress=2.5",                    // float
-       "shear.strain=3",                      // integer where a float is expected
-       "run.quiet=true",                      // boolean
-       "lubrication.model=\"normal\"",        // quoted string
-       "integrator.method=euler",             // bare word
-       " contact.kt_ratio = 0.25 ",           // spaces around key and value
-       "solver.petsc_options=-pc_type gamg -ksp_monitor"});  // not a TOML value: a string
+  const Scene s = scene_from_string("[particles]\ncount = 100\n[shear]\nstress = 5\n",
+                                    {"particles.count=250",           // integer, wins over the file
+                                     "shear.stress=2.5",              // float
+                                     "shear.strain=3",                // integer where a float is expected
+                                     "run.quiet=true",                // boolean
+                                     "lubrication.model=\"normal\"",  // quoted string
+                                     "integrator.method=euler",       // bare word
+                                     " contact.kt_ratio = 0.25 ",     // spaces around key and value
+                                     "solver.petsc_options=-pc_type gamg -ksp_monitor"});  // not a TOML value: a string
   EXPECT_EQ(s.particles.count, 250);
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 2.5);
   EXPECT_DOUBLE_EQ(s.shear.strain, 3.0);
@@ -165,7 +164,7 @@ Scene unusual_scene() {
   s.particles.volume_fraction = 0.1 + 0.2;  // not exactly representable: checks float digits
   s.particles.size_ratio = std::sqrt(2.0);
   s.particles.small_volume_share = 1.0 / 3.0;
-  s.particles.seed = 9007199254740993ull;   // above 2^53: must survive as an integer
+  s.particles.seed = 9007199254740993ull;  // above 2^53: must survive as an integer
   s.particles.configuration = normal_path(kFixtures / "tiny_configuration.dat");
   s.contact.friction = 0.0;
   s.contact.stiffness = ContactStiffness::stress;
@@ -267,9 +266,8 @@ TEST(SceneJson, HoldsResolvedValues) {
 TEST(SceneConfiguration, RelativePathIsResolvedAgainstTheSceneDirectory) {
   const Scene s = load_scene((kFixtures / "with_configuration.toml").string());
   EXPECT_EQ(s.particles.configuration, normal_path(kFixtures / "tiny_configuration.dat"));
-  const Scene t = scene_from_string(
-      "[particles]\nconfiguration = \"tiny_configuration.dat\"\n[shear]\nstress = 1\n", {},
-      kFixtures.string());
+  const Scene t = scene_from_string("[particles]\nconfiguration = \"tiny_configuration.dat\"\n[shear]\nstress = 1\n",
+                                    {}, kFixtures.string());
   EXPECT_EQ(t.particles.configuration, s.particles.configuration);
 }
 
@@ -308,104 +306,172 @@ const std::string kStress = "[shear]\nstress = 5\n";
 
 INSTANTIATE_TEST_SUITE_P(
     Malformed, SceneErrors,
-    testing::Values(
-        BadScene{"unknown key", "[particles]\ncont = 3\n" + kStress, {},
-                 "scene: particles.cont: unknown key (did you mean 'count'?); allowed: count, "
-                 "volume_fraction, size_ratio, small_volume_share, seed, configuration"},
-        BadScene{"key in the wrong section", "[shear]\nstress = 5\ncount = 3\n", {},
-                 "scene: shear.count: unknown key (did you mean 'particles.count'?); allowed: "
-                 "control, stress, rate, strain"},
-        BadScene{"unknown section", "[lubricaton]\nmodel = \"none\"\n" + kStress, {},
-                 "scene: lubricaton: unknown section (did you mean 'lubrication'?); allowed: "
-                 "particles, contact, repulsion, attraction, lubrication, shear, integrator, "
-                 "neighbour, decomposition, output, statistics, state, run, solver"},
-        BadScene{"key outside any section", "count = 3\n" + kStress, {},
-                 "scene: count: unknown section (did you mean 'particles.count'?); allowed: "
-                 "particles, contact, repulsion, attraction, lubrication, shear, integrator, "
-                 "neighbour, decomposition, output, statistics, state, run, solver"},
-        BadScene{"string for a number", "[shear]\nstress = \"five\"\n", {},
-                 "scene: shear.stress: expected a float, got string \"five\"; allowed: nonzero, "
-                 "[-1e6, 1e6]"},
-        BadScene{"float for an integer", "[particles]\ncount = 100.5\n" + kStress, {},
-                 "scene: particles.count: expected an integer, got float 100.5; allowed: [2, 1000000]"},
-        BadScene{"bool for a string", "[shear]\ncontrol = true\nstress = 5\n", {},
-                 "scene: shear.control: expected a string, got boolean true; allowed: \"stress\", "
-                 "\"rate\""},
-        BadScene{"string for a boolean", "[run]\nquiet = \"yes\"\n" + kStress, {},
-                 "scene: run.quiet: expected a boolean, got string \"yes\"; allowed: true, false"},
-        BadScene{"phi above random close packing", "[particles]\nvolume_fraction = 0.65\n" + kStress, {},
-                 "scene: particles.volume_fraction: 0.65 is out of range (0.64 is about random "
-                 "close packing); allowed: (0, 0.64]"},
-        BadScene{"negative stiffness", "[contact]\nkn = -10\n" + kStress, {},
-                 "scene: contact.kn: -10.0 is out of range; allowed: (0, 1e9]"},
-        BadScene{"negative Debye length", "[repulsion]\ndebye_length = -0.02\n" + kStress, {},
-                 "scene: repulsion.debye_length: -0.02 is out of range; allowed: (0, 1]"},
-        BadScene{"size ratio above 4", "[particles]\nsize_ratio = 5\n" + kStress, {},
-                 "scene: particles.size_ratio: 5.0 is out of range; allowed: [1, 4]"},
-        BadScene{"one particle", "[particles]\ncount = 1\n" + kStress, {},
-                 "scene: particles.count: 1 is out of range; allowed: [2, 1000000]"},
-        BadScene{"integer beyond int", "[particles]\ncount = 9000000000\n" + kStress, {},
-                 "scene: particles.count: 9000000000 is out of range; allowed: [2, 1000000]"},
-        BadScene{"negative seed", "[particles]\nseed = -1\n" + kStress, {},
-                 "scene: particles.seed: -1 is out of range; allowed: >= 0"},
-        BadScene{"bad choice", "[lubrication]\nmodel = \"full\"\n" + kStress, {},
-                 "scene: lubrication.model: \"full\" is not one of the choices; allowed: "
-                 "\"tangential\", \"normal\", \"none\""},
-        BadScene{"stress control without stress", "[shear]\ncontrol = \"stress\"\n", {},
-                 "scene: shear.stress: required when shear.control = \"stress\"; allowed: nonzero, "
-                 "[-1e6, 1e6]"},
-        BadScene{"rate control without rate", "[shear]\ncontrol = \"rate\"\nstress = 5\n", {},
-                 "scene: shear.rate: required when shear.control = \"rate\"; allowed: nonzero, "
-                 "[-1e6, 1e6]"},
-        BadScene{"zero stress", "[shear]\nstress = 0\n", {},
-                 "scene: shear.stress: 0.0 is out of range; allowed: nonzero, [-1e6, 1e6]"},
-        BadScene{"NaN", "[shear]\nstress = nan\n", {},
-                 "scene: shear.stress: nan is out of range; allowed: nonzero, [-1e6, 1e6]"},
-        BadScene{"stress stiffness under rate control",
-                 "[contact]\nstiffness = \"stress\"\n[shear]\ncontrol = \"rate\"\nrate = 1\n", {},
-                 "scene: contact.stiffness: \"stress\" needs shear.control = \"stress\"; allowed: "
-                 "\"adaptive\", \"fixed\" under rate control"},
-        BadScene{"implicit contacts without the controller", "[integrator]\nimplicit_contacts = true\nerror_tol = 0\n" + kStress, {},
-                 "scene: integrator.implicit_contacts: true needs integrator.method = \"heun\" and integrator.error_tol > 0; "
-                 "allowed: false, or true with the error-controlled Heun step"},
-        BadScene{"initial dt above max dt", "[integrator]\ninitial_dt = 0.5\nmax_dt = 0.1\n" + kStress, {},
-                 "scene: integrator.initial_dt: 0.5 is above integrator.max_dt = 0.1; allowed: "
-                 "(0, 1] and <= integrator.max_dt"},
-        BadScene{"overlap without the icc preconditioner", "[solver]\noverlap = 1.5\n" + kStress, {},
-                 "scene: solver.overlap: 1.5 needs solver.preconditioner = \"icc\"; allowed: 0 with "
-                 "\"pbjacobi\", [0, 4] with \"icc\""},
-        BadScene{"unknown preconditioner", "[solver]\npreconditioner = \"gamg\"\n" + kStress, {},
-                 "scene: solver.preconditioner: \"gamg\" is not one of the choices; allowed: \"pbjacobi\", "
-                 "\"icc\""},
-        BadScene{"negative error tolerance", "[integrator]\nerror_tol = -0.5\n" + kStress, {},
-                 "scene: integrator.error_tol: -0.5 is out of range; allowed: [0, 0.1]"},
-        BadScene{"transient out of range", "[statistics]\ntransient = 0.99\n" + kStress, {},
-                 "scene: statistics.transient: 0.99 is out of range; allowed: [0, 0.95]"},
-        BadScene{"max_gap 1 with tangential lubrication",
-                 "[lubrication]\nmodel = \"tangential\"\nmax_gap = 1.0\n" + kStress, {},
-                 "scene: lubrication.max_gap: 1.0 is out of range (the log(1/h) lubrication terms "
-                 "change sign at h = 1); allowed: (0, 1)"},
-        BadScene{"section that is not a table", "particles = 3\n" + kStress, {},
-                 "scene: particles: expected a table, got integer 3; allowed: a [particles] table"},
-        BadScene{"override without '='", kStress, {"shear.stress5"},
-                 "scene: override 'shear.stress5': missing '='; allowed: section.key=value"},
-        BadScene{"override without section", kStress, {"stress=5"},
-                 "scene: override 'stress=5': the key must be written section.key; allowed: "
-                 "section.key=value"},
-        BadScene{"override of an unknown key", kStress, {"shear.strss=5"},
-                 "scene: shear.strss: unknown key (did you mean 'stress'?); allowed: control, "
-                 "stress, rate, strain"},
-        BadScene{"override of an unknown section", kStress, {"sheer.stress=5"},
-                 "scene: sheer: unknown section (did you mean 'shear'?); allowed: particles, "
-                 "contact, repulsion, attraction, lubrication, shear, integrator, neighbour, "
-                 "decomposition, output, statistics, state, run, solver"},
-        BadScene{"override with a bad value", kStress, {"particles.count=lots"},
-                 "scene: particles.count: expected an integer, got string \"lots\"; allowed: "
-                 "[2, 1000000]"},
-        // Found by the fuzz pass: a bare-string value escaped the TOML parser's UTF-8 check and
-        // made the message itself throw nlohmann's type_error.
-        BadScene{"override that is not UTF-8", kStress, {"shear.control=r\xe1te"},
-                 "scene: override: not valid UTF-8 text; allowed: section.key=value"}));
+    testing::Values(BadScene{"unknown key",
+                             "[particles]\ncont = 3\n" + kStress,
+                             {},
+                             "scene: particles.cont: unknown key (did you mean 'count'?); allowed: count, "
+                             "volume_fraction, size_ratio, small_volume_share, seed, configuration"},
+                    BadScene{"key in the wrong section",
+                             "[shear]\nstress = 5\ncount = 3\n",
+                             {},
+                             "scene: shear.count: unknown key (did you mean 'particles.count'?); allowed: "
+                             "control, stress, rate, strain"},
+                    BadScene{"unknown section",
+                             "[lubricaton]\nmodel = \"none\"\n" + kStress,
+                             {},
+                             "scene: lubricaton: unknown section (did you mean 'lubrication'?); allowed: "
+                             "particles, contact, repulsion, attraction, lubrication, shear, integrator, "
+                             "neighbour, decomposition, output, statistics, state, run, solver"},
+                    BadScene{"key outside any section",
+                             "count = 3\n" + kStress,
+                             {},
+                             "scene: count: unknown section (did you mean 'particles.count'?); allowed: "
+                             "particles, contact, repulsion, attraction, lubrication, shear, integrator, "
+                             "neighbour, decomposition, output, statistics, state, run, solver"},
+                    BadScene{"string for a number",
+                             "[shear]\nstress = \"five\"\n",
+                             {},
+                             "scene: shear.stress: expected a float, got string \"five\"; allowed: nonzero, "
+                             "[-1e6, 1e6]"},
+                    BadScene{"float for an integer",
+                             "[particles]\ncount = 100.5\n" + kStress,
+                             {},
+                             "scene: particles.count: expected an integer, got float 100.5; allowed: [2, 1000000]"},
+                    BadScene{"bool for a string",
+                             "[shear]\ncontrol = true\nstress = 5\n",
+                             {},
+                             "scene: shear.control: expected a string, got boolean true; allowed: \"stress\", "
+                             "\"rate\""},
+                    BadScene{"string for a boolean",
+                             "[run]\nquiet = \"yes\"\n" + kStress,
+                             {},
+                             "scene: run.quiet: expected a boolean, got string \"yes\"; allowed: true, false"},
+                    BadScene{"phi above random close packing",
+                             "[particles]\nvolume_fraction = 0.65\n" + kStress,
+                             {},
+                             "scene: particles.volume_fraction: 0.65 is out of range (0.64 is about random "
+                             "close packing); allowed: (0, 0.64]"},
+                    BadScene{"negative stiffness",
+                             "[contact]\nkn = -10\n" + kStress,
+                             {},
+                             "scene: contact.kn: -10.0 is out of range; allowed: (0, 1e9]"},
+                    BadScene{"negative Debye length",
+                             "[repulsion]\ndebye_length = -0.02\n" + kStress,
+                             {},
+                             "scene: repulsion.debye_length: -0.02 is out of range; allowed: (0, 1]"},
+                    BadScene{"size ratio above 4",
+                             "[particles]\nsize_ratio = 5\n" + kStress,
+                             {},
+                             "scene: particles.size_ratio: 5.0 is out of range; allowed: [1, 4]"},
+                    BadScene{"one particle",
+                             "[particles]\ncount = 1\n" + kStress,
+                             {},
+                             "scene: particles.count: 1 is out of range; allowed: [2, 1000000]"},
+                    BadScene{"integer beyond int",
+                             "[particles]\ncount = 9000000000\n" + kStress,
+                             {},
+                             "scene: particles.count: 9000000000 is out of range; allowed: [2, 1000000]"},
+                    BadScene{"negative seed",
+                             "[particles]\nseed = -1\n" + kStress,
+                             {},
+                             "scene: particles.seed: -1 is out of range; allowed: >= 0"},
+                    BadScene{"bad choice",
+                             "[lubrication]\nmodel = \"full\"\n" + kStress,
+                             {},
+                             "scene: lubrication.model: \"full\" is not one of the choices; allowed: "
+                             "\"tangential\", \"normal\", \"none\""},
+                    BadScene{"stress control without stress",
+                             "[shear]\ncontrol = \"stress\"\n",
+                             {},
+                             "scene: shear.stress: required when shear.control = \"stress\"; allowed: nonzero, "
+                             "[-1e6, 1e6]"},
+                    BadScene{"rate control without rate",
+                             "[shear]\ncontrol = \"rate\"\nstress = 5\n",
+                             {},
+                             "scene: shear.rate: required when shear.control = \"rate\"; allowed: nonzero, "
+                             "[-1e6, 1e6]"},
+                    BadScene{"zero stress",
+                             "[shear]\nstress = 0\n",
+                             {},
+                             "scene: shear.stress: 0.0 is out of range; allowed: nonzero, [-1e6, 1e6]"},
+                    BadScene{"NaN",
+                             "[shear]\nstress = nan\n",
+                             {},
+                             "scene: shear.stress: nan is out of range; allowed: nonzero, [-1e6, 1e6]"},
+                    BadScene{"stress stiffness under rate control",
+                             "[contact]\nstiffness = \"stress\"\n[shear]\ncontrol = \"rate\"\nrate = 1\n",
+                             {},
+                             "scene: contact.stiffness: \"stress\" needs shear.control = \"stress\"; allowed: "
+                             "\"adaptive\", \"fixed\" under rate control"},
+                    BadScene{"implicit contacts without the controller",
+                             "[integrator]\nimplicit_contacts = true\nerror_tol = 0\n" + kStress,
+                             {},
+                             "scene: integrator.implicit_contacts: true needs integrator.method = \"heun\" and "
+                             "integrator.error_tol > 0; "
+                             "allowed: false, or true with the error-controlled Heun step"},
+                    BadScene{"initial dt above max dt",
+                             "[integrator]\ninitial_dt = 0.5\nmax_dt = 0.1\n" + kStress,
+                             {},
+                             "scene: integrator.initial_dt: 0.5 is above integrator.max_dt = 0.1; allowed: "
+                             "(0, 1] and <= integrator.max_dt"},
+                    BadScene{"overlap without the icc preconditioner",
+                             "[solver]\noverlap = 1.5\n" + kStress,
+                             {},
+                             "scene: solver.overlap: 1.5 needs solver.preconditioner = \"icc\"; allowed: 0 with "
+                             "\"pbjacobi\", [0, 4] with \"icc\""},
+                    BadScene{"unknown preconditioner",
+                             "[solver]\npreconditioner = \"gamg\"\n" + kStress,
+                             {},
+                             "scene: solver.preconditioner: \"gamg\" is not one of the choices; allowed: \"pbjacobi\", "
+                             "\"icc\""},
+                    BadScene{"negative error tolerance",
+                             "[integrator]\nerror_tol = -0.5\n" + kStress,
+                             {},
+                             "scene: integrator.error_tol: -0.5 is out of range; allowed: [0, 0.1]"},
+                    BadScene{"transient out of range",
+                             "[statistics]\ntransient = 0.99\n" + kStress,
+                             {},
+                             "scene: statistics.transient: 0.99 is out of range; allowed: [0, 0.95]"},
+                    BadScene{"max_gap 1 with tangential lubrication",
+                             "[lubrication]\nmodel = \"tangential\"\nmax_gap = 1.0\n" + kStress,
+                             {},
+                             "scene: lubrication.max_gap: 1.0 is out of range (the log(1/h) lubrication terms "
+                             "change sign at h = 1); allowed: (0, 1)"},
+                    BadScene{"section that is not a table",
+                             "particles = 3\n" + kStress,
+                             {},
+                             "scene: particles: expected a table, got integer 3; allowed: a [particles] table"},
+                    BadScene{"override without '='",
+                             kStress,
+                             {"shear.stress5"},
+                             "scene: override 'shear.stress5': missing '='; allowed: section.key=value"},
+                    BadScene{"override without section",
+                             kStress,
+                             {"stress=5"},
+                             "scene: override 'stress=5': the key must be written section.key; allowed: "
+                             "section.key=value"},
+                    BadScene{"override of an unknown key",
+                             kStress,
+                             {"shear.strss=5"},
+                             "scene: shear.strss: unknown key (did you mean 'stress'?); allowed: control, "
+                             "stress, rate, strain"},
+                    BadScene{"override of an unknown section",
+                             kStress,
+                             {"sheer.stress=5"},
+                             "scene: sheer: unknown section (did you mean 'shear'?); allowed: particles, "
+                             "contact, repulsion, attraction, lubrication, shear, integrator, neighbour, "
+                             "decomposition, output, statistics, state, run, solver"},
+                    BadScene{"override with a bad value",
+                             kStress,
+                             {"particles.count=lots"},
+                             "scene: particles.count: expected an integer, got string \"lots\"; allowed: "
+                             "[2, 1000000]"},
+                    // Found by the fuzz pass: a bare-string value escaped the TOML parser's UTF-8 check and
+                    // made the message itself throw nlohmann's type_error.
+                    BadScene{"override that is not UTF-8",
+                             kStress,
+                             {"shear.control=r\xe1te"},
+                             "scene: override: not valid UTF-8 text; allowed: section.key=value"}));
 
 TEST(SceneFileErrors, UnknownSectionInAFile) {
   const std::string got = error_of([] { load_scene((kFixtures / "unknown_section.toml").string()); });
@@ -414,17 +480,14 @@ TEST(SceneFileErrors, UnknownSectionInAFile) {
 }
 
 TEST(SceneFileErrors, MissingConfigurationFile) {
-  const std::string got =
-      error_of([] { load_scene((kFixtures / "missing_configuration.toml").string()); });
-  EXPECT_EQ(got, "scene: particles.configuration: file '" +
-                     normal_path(kFixtures / "no_such_configuration.dat") +
+  const std::string got = error_of([] { load_scene((kFixtures / "missing_configuration.toml").string()); });
+  EXPECT_EQ(got, "scene: particles.configuration: file '" + normal_path(kFixtures / "no_such_configuration.dat") +
                      "' does not exist; allowed: \"\" (generate) or an existing file");
 }
 
 TEST(SceneFileErrors, MissingSceneFile) {
   const std::string path = (kFixtures / "no_such_scene.toml").string();
-  EXPECT_EQ(error_of([&] { load_scene(path); }),
-            "scene: cannot read '" + path + "': No such file or directory");
+  EXPECT_EQ(error_of([&] { load_scene(path); }), "scene: cannot read '" + path + "': No such file or directory");
 }
 
 TEST(SceneFileErrors, SyntaxErrorNamesFileAndLine) {

@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -47,9 +47,26 @@ std::string read_text(const fs::path& p) {
 
 /// Values that break naive number handling: overflow to infinity, NaN, signed zero, values
 /// past the int64 and double ranges, denormals, hex, empty.
-const std::vector<std::string> kHostileNumbers = {
-    "1e308", "-1e308", "1e999", "-1e999", "nan", "-nan", "inf", "-inf", "0", "-0", "-1", "1e-320",
-    "9223372036854775808", "-9223372036854775809", "18446744073709551616", "0x10", "", "1.5.2", "+", "1e"};
+const std::vector<std::string> kHostileNumbers = {"1e308",
+                                                  "-1e308",
+                                                  "1e999",
+                                                  "-1e999",
+                                                  "nan",
+                                                  "-nan",
+                                                  "inf",
+                                                  "-inf",
+                                                  "0",
+                                                  "-0",
+                                                  "-1",
+                                                  "1e-320",
+                                                  "9223372036854775808",
+                                                  "-9223372036854775809",
+                                                  "18446744073709551616",
+                                                  "0x10",
+                                                  "",
+                                                  "1.5.2",
+                                                  "+",
+                                                  "1e"};
 
 class Mutator {
  public:
@@ -84,7 +101,9 @@ class Mutator {
   /// [begin, end) of every number-like token (digits, sign, '.', 'e').
   static std::vector<std::pair<std::size_t, std::size_t>> numbers_in(const std::string& text) {
     std::vector<std::pair<std::size_t, std::size_t>> spans;
-    auto part = [](char c) { return std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == 'e' || c == '-' || c == '+'; };
+    auto part = [](char c) {
+      return std::isdigit(static_cast<unsigned char>(c)) || c == '.' || c == 'e' || c == '-' || c == '+';
+    };
     for (std::size_t i = 0; i < text.size();) {
       if (std::isdigit(static_cast<unsigned char>(text[i]))) {
         std::size_t b = i;
@@ -135,8 +154,10 @@ class Mutator {
         auto lines = lines_of(text);
         if (lines.size() < 2) return text;
         const std::size_t a = pick(lines.size()), b = pick(lines.size());
-        if (pick(2) == 0) lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(a));
-        else std::swap(lines[a], lines[b]);
+        if (pick(2) == 0)
+          lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(a));
+        else
+          std::swap(lines[a], lines[b]);
         return join(lines);
       }
       default: {  // junk inserted
@@ -212,9 +233,8 @@ TEST(FuzzReaders, SceneFiles) {
                                           read_text(kSource / "scenes" / "validation.toml"),
                                           read_text(fixtures / "with_configuration.toml")};
   const int count = 4000;
-  const Tally t = fuzz("scene", seeds, count, 17, [&](const std::string& text) {
-    config::scene_from_string(text, {}, fixtures.string());
-  });
+  const Tally t = fuzz("scene", seeds, count, 17,
+                       [&](const std::string& text) { config::scene_from_string(text, {}, fixtures.string()); });
   expect_both_outcomes(t, count);
 }
 
@@ -273,7 +293,8 @@ TEST(FuzzReaders, CampaignFiles) {
 
 TEST(FuzzReaders, FlowTables) {
   const std::vector<std::string> seeds = {read_text(kSource / "bench" / "results" / "fit_FA0" / "table.csv"),
-                                          read_text(kSource / "bench" / "results" / "flow_curves_phi056" / "flow_curves_phi056.csv")};
+                                          read_text(kSource / "bench" / "results" / "flow_curves_phi056" /
+                                                    "flow_curves_phi056.csv")};
   const int count = 3000;
   const Tally t = fuzz("table", seeds, count, 21, [](const std::string& text) {
     std::istringstream in(text);

@@ -26,7 +26,10 @@ Vec3 brute_minimum_image(const Vec3& xi, const Vec3& xj, double strain) {
     for (int nx = -6; nx <= 6; ++nx)  // the shift can be many Lx for large strain
       for (int nz = -2; nz <= 2; ++nz) {
         Vec3 r = lattice_image(xj, nx, ny, nz, strain) - xi;
-        if (norm2(r) < best2) { best2 = norm2(r); best = r; }
+        if (norm2(r) < best2) {
+          best2 = norm2(r);
+          best = r;
+        }
       }
   return best;
 }
@@ -74,9 +77,12 @@ TEST(LeesEdwards, WrapCrossingBottomAndManyBoxes) {
       Vec3 x{u(rng), u(rng), u(rng)};
       Vec3 w = x;
       int k = le.wrap(w);
-      EXPECT_GE(w.x, 0.0); EXPECT_LT(w.x, kBox.lx);
-      EXPECT_GE(w.y, 0.0); EXPECT_LT(w.y, kBox.ly);
-      EXPECT_GE(w.z, 0.0); EXPECT_LT(w.z, kBox.lz);
+      EXPECT_GE(w.x, 0.0);
+      EXPECT_LT(w.x, kBox.lx);
+      EXPECT_GE(w.y, 0.0);
+      EXPECT_LT(w.y, kBox.ly);
+      EXPECT_GE(w.z, 0.0);
+      EXPECT_LT(w.z, kBox.lz);
       // w must be a lattice image of x: x = w + k Ly (y) + k*shift + m Lx (x) + n Lz (z).
       Vec3 back = le.y_image(w, k);
       double mx = (x.x - back.x) / kBox.lx, mz = (x.z - w.z) / kBox.lz;

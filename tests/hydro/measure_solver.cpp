@@ -28,8 +28,8 @@ jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
 }
 }  // namespace
 
-using jamflow::hydro::ResistanceSystem;
 using jamflow::hydro::MultiRhsMethod;
+using jamflow::hydro::ResistanceSystem;
 namespace testing = jamflow::hydro::testing;
 using jamflow::hydro::testing::Lcg;
 using jamflow::hydro::testing::SyntheticSystem;
@@ -50,7 +50,11 @@ SyntheticSystem cube_system(PetscInt n, double drag, int n_stiff, std::uint64_t 
     return (ix * cells + iy) * cells + iz;
   };
   std::sort(x.begin(), x.end(), [&](const auto& a, const auto& b) { return cell_of(a) < cell_of(b); });
-  struct Candidate { PetscInt i, j; double r; std::array<double, 3> e; };
+  struct Candidate {
+    PetscInt i, j;
+    double r;
+    std::array<double, 3> e;
+  };
   std::vector<Candidate> found;
   for (PetscInt i = 0; i < n; ++i)
     for (PetscInt j = i + 1; j < n; ++j) {
@@ -98,9 +102,16 @@ std::vector<double> rhs(PetscInt lo, PetscInt hi, double phase, int step) {
   return b;
 }
 
-struct Timing { double best = 1e300, sum = 0; int count = 0;
-  void add(double t) { best = std::min(best, t); sum += t; ++count; }
-  double mean() const { return count ? sum / count : 0; } };
+struct Timing {
+  double best = 1e300, sum = 0;
+  int count = 0;
+  void add(double t) {
+    best = std::min(best, t);
+    sum += t;
+    ++count;
+  }
+  double mean() const { return count ? sum / count : 0; }
+};
 
 }  // namespace
 
@@ -122,7 +133,11 @@ int main(int argc, char** argv) {
 
     // 1. Preconditioner candidates: a new assembly before every solve (as in time stepping), so
     //    the solve time includes the PC setup / factorisation. Cold start (zero guess).
-    struct Config { const char* name; const char* options; bool serial_only; };
+    struct Config {
+      const char* name;
+      const char* options;
+      bool serial_only;
+    };
     const Config configs[] = {
         {"bjacobi+icc(0), baij (default)", "", false},
         {"pbjacobi, baij", "-pc_type pbjacobi", false},
@@ -132,7 +147,10 @@ int main(int argc, char** argv) {
         {"cholesky mumps, aij", "-mat_type aij -pc_type cholesky -pc_factor_mat_solver_type mumps", false},
         {"cholesky cholmod, aij", "-mat_type aij -pc_type cholesky -pc_factor_mat_solver_type cholmod", true},
     };
-    if (rank == 0) std::printf("| PC (matrix) | its | assembly ms (wall) | setup+solve ms (cpu) | setup+solve ms (wall) |\n|---|---|---|---|---|\n");
+    if (rank == 0)
+      std::printf(
+          "| PC (matrix) | its | assembly ms (wall) | setup+solve ms (cpu) | setup+solve ms (wall) "
+          "|\n|---|---|---|---|---|\n");
     int index = 0;
     for (const auto& cfg : configs) {
       if (cfg.serial_only && size > 1) continue;
@@ -140,7 +158,10 @@ int main(int argc, char** argv) {
       std::string opts;
       std::string o = cfg.options;
       for (std::size_t pos = 0; (pos = o.find('-', pos)) != std::string::npos; ++pos)
-        if (pos == 0 || o[pos - 1] == ' ') { o.insert(pos + 1, prefix); pos += prefix.size(); }
+        if (pos == 0 || o[pos - 1] == ' ') {
+          o.insert(pos + 1, prefix);
+          pos += prefix.size();
+        }
       PetscOptionsInsertString(nullptr, o.c_str());
       ResistanceSystem rs(PETSC_COMM_WORLD, prefix, block_icc_options());
       Timing assembly, solve, wall;
@@ -167,13 +188,15 @@ int main(int argc, char** argv) {
         its = st.iterations;
       }
       if (rank == 0)
-        std::printf("| %s | %d | %.2f | %.2f | %.2f |\n", cfg.name, int(its), 1e3 * assembly.best,
-                    1e3 * solve.best, 1e3 * wall.best);
+        std::printf("| %s | %d | %.2f | %.2f | %.2f |\n", cfg.name, int(its), 1e3 * assembly.best, 1e3 * solve.best,
+                    1e3 * wall.best);
     }
 
     // 2. Two right-hand sides (slot 0 rate-proportional, slot 1 rate-independent), default PC.
     if (rank == 0)
-      std::printf("\n| two-rhs method | start | its (rhs0, rhs1) | both, cpu min | both, cpu mean | both, wall min |\n|---|---|---|---|---|---|\n");
+      std::printf(
+          "\n| two-rhs method | start | its (rhs0, rhs1) | both, cpu min | both, cpu mean | both, wall min "
+          "|\n|---|---|---|---|---|---|\n");
     for (bool warm : {false, true}) {
       for (auto method : {MultiRhsMethod::kSequentialSolves, MultiRhsMethod::kKspMatSolve}) {
         ResistanceSystem rs(PETSC_COMM_WORLD, "", block_icc_options());
@@ -190,14 +213,18 @@ int main(int argc, char** argv) {
           auto st = rs.solve_many({b0.data(), b1.data()}, {x0.data(), x1.data()}, {0, 1}, method);
           const double t = MPI_Wtime() - t0;
           const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
-          if (step > 0) { both.add(t); both_cpu.add(cpu); }
+          if (step > 0) {
+            both.add(t);
+            both_cpu.add(cpu);
+          }
           its0 = st[0].iterations;
           its1 = st[1].iterations;
         }
         if (rank == 0)
           std::printf("| %s | %s | %d, %d | %.2f ms | %.2f ms | %.2f ms |\n",
                       method == MultiRhsMethod::kKspMatSolve ? "KSPMatSolve (MATDENSE)" : "two KSPSolve",
-                      warm ? "warm" : "cold", int(its0), int(its1), 1e3 * both_cpu.best, 1e3 * both_cpu.mean(), 1e3 * both.best);
+                      warm ? "warm" : "cold", int(its0), int(its1), 1e3 * both_cpu.best, 1e3 * both_cpu.mean(),
+                      1e3 * both.best);
       }
     }
   }

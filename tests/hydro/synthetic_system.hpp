@@ -97,9 +97,8 @@ struct SyntheticSystem {
 
 // A chain (i, i+1) keeps the pair graph connected, plus `extra_per_particle` random partners;
 // the first `n_stiff` pairs are multiplied by `stiff_factor` (mimicking 1/h lubrication).
-inline SyntheticSystem make_synthetic(PetscInt n, double drag, int extra_per_particle = 2,
-                                      int n_stiff = 0, double stiff_factor = 1000.0,
-                                      std::uint64_t seed = 20261212) {
+inline SyntheticSystem make_synthetic(PetscInt n, double drag, int extra_per_particle = 2, int n_stiff = 0,
+                                      double stiff_factor = 1000.0, std::uint64_t seed = 20261212) {
   SyntheticSystem sys;
   sys.n_particles = n;
   sys.drag = drag;

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "synthetic_system.hpp"
 #include "support/reference_solver_options.hpp"
+#include "synthetic_system.hpp"
 
 namespace jamflow::hydro {
 namespace {
@@ -47,8 +47,7 @@ std::vector<double> gather_vector(const std::vector<double>& local) {
     total += counts[p];
   }
   std::vector<double> all(comm_rank() == 0 ? total : 0);
-  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0,
-              PETSC_COMM_WORLD);
+  MPI_Gatherv(local.data(), n, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, PETSC_COMM_WORLD);
   return all;
 }
 
@@ -144,7 +143,8 @@ TEST(ResistanceSystem, GatheredMatrixEqualsSerialDenseAssemblyBitwise) {
   const auto sys = make_synthetic(300, 1.0, 2, 30);
   ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
   assemble(rs, sys, PETSC_COMM_WORLD);
-  EXPECT_EQ(entries_differing_from_dense(gather_dense(rs.blocks()), sys), 0u) << "entries differing from the serial dense assembly";
+  EXPECT_EQ(entries_differing_from_dense(gather_dense(rs.blocks()), sys), 0u)
+      << "entries differing from the serial dense assembly";
   // The sorted triplets store exactly the declared block pattern (36 entries per block).
   const auto t = gather_triplets(rs.blocks());
   if (comm_rank() == 0) {
@@ -204,7 +204,8 @@ TEST(ResistanceSystem, OtherMatrixTypesThroughOptionsGiveTheSameMatrixAndSolutio
   const auto sys = make_synthetic(60, 1.0);
   const auto b = local_rhs(sys);
   const auto ref_a = comm_rank() == 0 ? dense_reference(sys) : std::vector<double>{};
-  const auto ref_x = comm_rank() == 0 ? dense_cholesky_solve(ref_a, gather_vector(b)) : (gather_vector(b), std::vector<double>{});
+  const auto ref_x = comm_rank() == 0 ? dense_cholesky_solve(ref_a, gather_vector(b))
+                                      : (gather_vector(b), std::vector<double>{});
   for (const char* type : {"aij", "sbaij"}) {
     ScopedOption opt("-jftypes_mat_type", type);
     ResistanceSystem rs(PETSC_COMM_WORLD, "jftypes_", jamflow::testing_support::reference_solver_options(1e-12));
@@ -291,14 +292,19 @@ TEST(ResistanceSystem, SameStructureKeepsTheMatrixAndANewOneRebuildsIt) {
   // Reassembly on the kept structure gives the reference matrix again (values were zeroed).
   assemble(rs, sys, PETSC_COMM_WORLD, false);
   auto a = gather_dense(rs.blocks());
-  if (comm_rank() == 0) { EXPECT_TRUE(a == dense_reference(sys)); }
+  if (comm_rank() == 0) {
+    EXPECT_TRUE(a == dense_reference(sys));
+  }
 
   // A block outside the structure and a row owned elsewhere are errors, not silent changes.
   rs.begin_assembly();
   const PetscInt far = (lo + sys.n_particles / 2) % sys.n_particles;
   bool far_is_neighbour = false;
-  if (hi > lo) for (PetscInt c : mine[0]) far_is_neighbour |= c == far;
-  if (hi > lo && !far_is_neighbour) { EXPECT_THROW(rs.add_block(lo, far, Block6{}), std::out_of_range); }
+  if (hi > lo)
+    for (PetscInt c : mine[0]) far_is_neighbour |= c == far;
+  if (hi > lo && !far_is_neighbour) {
+    EXPECT_THROW(rs.add_block(lo, far, Block6{}), std::out_of_range);
+  }
   if (comm_size() > 1) {
     EXPECT_THROW(rs.add_block((hi) % sys.n_particles, (hi) % sys.n_particles, Block6{}), std::out_of_range);
   }
@@ -309,7 +315,9 @@ TEST(ResistanceSystem, SameStructureKeepsTheMatrixAndANewOneRebuildsIt) {
   assemble(rs, sys, PETSC_COMM_WORLD);
   EXPECT_EQ(rs.blocks().structure_builds(), 2);
   a = gather_dense(rs.blocks());
-  if (comm_rank() == 0) { EXPECT_TRUE(a == dense_reference(sys)); }
+  if (comm_rank() == 0) {
+    EXPECT_TRUE(a == dense_reference(sys));
+  }
 }
 
 TEST(ResistanceSystem, NonConvergenceThrowsWithTheReason) {
@@ -349,7 +357,8 @@ TEST(ResistanceSystem, WarmStartReducesIterations) {
 
   // The KSPMatSolve path gives the same solutions.
   std::vector<double> y0(b.size()), y1(b.size());
-  ResistanceSystem rs2(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)), separate(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10));
+  ResistanceSystem rs2(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)),
+      separate(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10));
   assemble(rs2, sys, PETSC_COMM_WORLD);
   assemble(separate, sys, PETSC_COMM_WORLD);
   separate.solve(b.data(), x.data(), 0);
@@ -456,15 +465,18 @@ TEST(ResistanceSystem, OverlapGivesAdditiveSchwarzWithTheDenseSolution) {
     const SolveStats st = rs.solve(b.data(), x.data(), 0);
     EXPECT_GT(st.reason, 0);
     pc = rs.solver().pc_description();
-    if (comm_rank() == 0) std::printf("[ overlap  ] %d ranks, %s: %d iterations\n", comm_size(), pc.c_str(), int(st.iterations));
+    if (comm_rank() == 0)
+      std::printf("[ overlap  ] %d ranks, %s: %d iterations\n", comm_size(), pc.c_str(), int(st.iterations));
     return x;
   };
   std::string pc_plain, pc_overlap;
   const auto x_plain = solve_with({}, pc_plain);
   const auto x_overlap = solve_with(coupled_off_rank_blocks(sys), pc_overlap);
   EXPECT_EQ(pc_plain.rfind("bjacobi (sub icc)", 0), 0u) << pc_plain;
-  if (comm_size() > 1) EXPECT_EQ(pc_overlap.rfind("asm (sub icc)", 0), 0u) << pc_overlap;
-  else EXPECT_EQ(pc_overlap, pc_plain);  // one rank: nothing is off-rank, block Jacobi stays
+  if (comm_size() > 1)
+    EXPECT_EQ(pc_overlap.rfind("asm (sub icc)", 0), 0u) << pc_overlap;
+  else
+    EXPECT_EQ(pc_overlap, pc_plain);  // one rank: nothing is off-rank, block Jacobi stays
   const auto b_all = gather_vector(b), x_all = gather_vector(x_overlap), x_plain_all = gather_vector(x_plain);
   if (comm_rank() == 0) {
     const auto x_ref = dense_cholesky_solve(dense_reference(sys), b_all);
@@ -566,7 +578,8 @@ TEST(MobilitySolver, SolvesOnlyAnAssemblyItWasToldAbout) {
 
 TEST(ResistanceSystem, BadInputIsRejected) {
   ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
-  auto bad_rtol = jamflow::testing_support::reference_solver_options(0.0), bad_max_it = jamflow::testing_support::reference_solver_options();
+  auto bad_rtol = jamflow::testing_support::reference_solver_options(0.0),
+       bad_max_it = jamflow::testing_support::reference_solver_options();
   bad_max_it.max_iterations = 0;
   EXPECT_THROW(ResistanceSystem(PETSC_COMM_WORLD, "", bad_rtol), std::invalid_argument);
   EXPECT_THROW(ResistanceSystem(PETSC_COMM_WORLD, "", bad_max_it), std::invalid_argument);
@@ -579,8 +592,10 @@ TEST(ResistanceSystem, BadInputIsRejected) {
   for (PetscInt r = 0; r < hi - lo; ++r) cols[r] = {lo + r};
   EXPECT_THROW(rs.set_structure(hi - lo, lo + 1, cols), std::invalid_argument);
   // An overlap block that this rank owns, or outside the matrix.
-  if (hi > lo) EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {lo}), std::invalid_argument);
-  else EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {-1}), std::invalid_argument);
+  if (hi > lo)
+    EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {lo}), std::invalid_argument);
+  else
+    EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {-1}), std::invalid_argument);
   EXPECT_THROW(rs.set_structure(hi - lo, lo, cols, {10}), std::invalid_argument);
 }
 

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "jamflow/hydro/solution_history.hpp"
-#include "synthetic_system.hpp"
 #include "support/reference_solver_options.hpp"
+#include "synthetic_system.hpp"
 
 namespace jamflow::hydro {
 namespace {
@@ -212,7 +212,8 @@ TEST(ResistanceSystem, ProjectedGuessSolvesToTheSameTolerance) {
   const auto sys = make_synthetic(150, 1.0, 2, 15);
   auto depth3 = jamflow::testing_support::reference_solver_options(1e-10);
   depth3.guess_depth = 3;
-  ResistanceSystem plain(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)), projected(PETSC_COMM_WORLD, "", depth3);
+  ResistanceSystem plain(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-10)),
+      projected(PETSC_COMM_WORLD, "", depth3);
   for (auto* rs : {&plain, &projected}) assemble(*rs, sys, PETSC_COMM_WORLD);
   int its_plain = 0, its_projected = 0;
   for (int k = 0; k < 6; ++k) {

@@ -115,4 +115,3 @@ TEST(PairStress, RepulsionGivesPositivePressure) {
   EXPECT_LT(s.yy, 0.0);  // negative normal stress = positive particle pressure
   EXPECT_NEAR(s.yy, -2.05 * 0.5 * std::exp(-1.0), 1e-15);
 }
-

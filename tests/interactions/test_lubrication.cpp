@@ -75,13 +75,15 @@ std::array<Vec3, 4> jo_forces(const JOPair& s, const Vec3& d, const Vec3& U1, co
                b22 = kPi * s.mu * 4 * s.a2 * s.a2;
   const double c11 = kPi * s.mu * 8 * std::pow(s.a1, 3), c12 = kPi * s.mu * std::pow(s.a1 + s.a2, 3),
                c22 = kPi * s.mu * 8 * std::pow(s.a2, 3);
-  auto A = [&](double x, double y, const Vec3& u) { return x * jamflow::dot(d, u) * d + y * (u - jamflow::dot(d, u) * d); };
+  auto A = [&](double x, double y, const Vec3& u) {
+    return x * jamflow::dot(d, u) * d + y * (u - jamflow::dot(d, u) * d);
+  };
   auto C = [&](double y, const Vec3& w) { return y * (w - jamflow::dot(d, w) * d); };
   // B^{ab}_{ij} = Y^B eps_ijk d_k: (B u) = Y u x d;  Btilde^{ab} = B^{ba T}: (Btilde w) = Y_ba d x w.
-  const Vec3 F1 = -(A(a11 * x11a, a11 * y11a, U1) + A(a12 * x12a, a12 * y12a, U2) +
-                    b11 * y11b * jamflow::cross(d, W1) + b12 * y21b * jamflow::cross(d, W2));
-  const Vec3 F2 = -(A(a12 * x12a, a12 * y12a, U1) + A(a22 * x22a, a22 * y22a, U2) +
-                    b12 * y12b * jamflow::cross(d, W1) + b22 * y22b * jamflow::cross(d, W2));
+  const Vec3 F1 = -(A(a11 * x11a, a11 * y11a, U1) + A(a12 * x12a, a12 * y12a, U2) + b11 * y11b * jamflow::cross(d, W1) +
+                    b12 * y21b * jamflow::cross(d, W2));
+  const Vec3 F2 = -(A(a12 * x12a, a12 * y12a, U1) + A(a22 * x22a, a22 * y22a, U2) + b12 * y12b * jamflow::cross(d, W1) +
+                    b22 * y22b * jamflow::cross(d, W2));
   const Vec3 T1 = -(b11 * y11b * jamflow::cross(U1, d) + b12 * y12b * jamflow::cross(U2, d) + C(c11 * y11c, W1) +
                     C(c12 * y12c, W2));
   const Vec3 T2 = -(b12 * y21b * jamflow::cross(U1, d) + b22 * y22b * jamflow::cross(U2, d) + C(c12 * y12c, W1) +

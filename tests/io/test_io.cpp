@@ -28,8 +28,16 @@ namespace {
 
 constexpr GlobalId kN = 37;  // not a multiple of 2 or 3: uneven blocks on every rank count
 
-int world_rank() { int r = 0; MPI_Comm_rank(MPI_COMM_WORLD, &r); return r; }
-int world_size() { int s = 1; MPI_Comm_size(MPI_COMM_WORLD, &s); return s; }
+int world_rank() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+int world_size() {
+  int s = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
 
 /// A directory shared by all ranks of this run, removed when the test ends.
 class SharedTempDir {
@@ -38,8 +46,7 @@ class SharedTempDir {
     long id = static_cast<long>(::getpid());
     MPI_Bcast(&id, 1, MPI_LONG, 0, MPI_COMM_WORLD);
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = (fs::temp_directory_path() /
-             ("jamflow_io_" + std::to_string(id) + "_" + info->name())).string();
+    path_ = (fs::temp_directory_path() / ("jamflow_io_" + std::to_string(id) + "_" + info->name())).string();
     if (world_rank() == 0) ensure_directory(path_);
     MPI_Barrier(MPI_COMM_WORLD);
   }
@@ -97,8 +104,7 @@ PairRecords owned_pairs(int rank, int size) {
   for (GlobalId k = 0; k < kM; ++k) {
     if ((k * 7) % size != rank) continue;
     auto g = pair_gids(k);
-    q.push_back(g[0], g[1], pair_kind(k), pair_force(k),
-                pair_normal_force(k), pair_separation(k));
+    q.push_back(g[0], g[1], pair_kind(k), pair_force(k), pair_normal_force(k), pair_separation(k));
   }
   return q;
 }
@@ -239,8 +245,8 @@ TEST(Snapshot, SubsetByGidAndByPredicate) {
   EXPECT_THROW(read_snapshot(MPI_COMM_WORLD, path, {kN}), std::runtime_error);
 
   const SnapshotFile all = read_snapshot(MPI_COMM_WORLD, path);
-  const SnapshotFile big = select_particles(
-      all, [](const SnapshotFile& f, std::size_t row) { return f.gid[row] >= kN - 5; });
+  const SnapshotFile big =
+      select_particles(all, [](const SnapshotFile& f, std::size_t row) { return f.gid[row] >= kN - 5; });
   EXPECT_EQ(big.size(), 5u);
   EXPECT_EQ(big.pairs.size(), 4u);  // links (j, j+1) for j = N-5..N-2; (0, N-1) loses gid 0
 }
@@ -258,11 +264,9 @@ TEST(Snapshot, XdmfNamesTheDatasetsAndSizes) {
   EXPECT_EQ(count_of(x, "<Attribute "), count_of(x, "</Attribute>"));
   EXPECT_EQ(count_of(x, "<DataItem "), count_of(x, "</DataItem>"));
   EXPECT_NE(x.find("TopologyType=\"Polyvertex\" NumberOfElements=\"37\""), std::string::npos);
-  EXPECT_NE(x.find("TopologyType=\"Polyline\" NumberOfElements=\"37\" NodesPerElement=\"2\""),
-            std::string::npos);
-  for (const char* ds : {"/particles/position", "/particles/radius", "/particles/gid",
-                         "/particles/velocity", "/particles/omega", "/pairs/endpoints",
-                         "/pairs/connectivity", "/pairs/kind", "/pairs/force"})
+  EXPECT_NE(x.find("TopologyType=\"Polyline\" NumberOfElements=\"37\" NodesPerElement=\"2\""), std::string::npos);
+  for (const char* ds : {"/particles/position", "/particles/radius", "/particles/gid", "/particles/velocity",
+                         "/particles/omega", "/pairs/endpoints", "/pairs/connectivity", "/pairs/kind", "/pairs/force"})
     EXPECT_NE(x.find(std::string("frame_0007.h5:") + ds), std::string::npos) << ds;
   EXPECT_NE(x.find("Dimensions=\"37 3\""), std::string::npos);
   EXPECT_NE(x.find("Dimensions=\"74 3\""), std::string::npos);  // 2M endpoints
@@ -271,8 +275,8 @@ TEST(Snapshot, XdmfNamesTheDatasetsAndSizes) {
   // Independent check with a real XML parser and h5py: every DataItem names an existing
   // dataset whose shape equals the declared Dimensions.
   if (world_rank() == 0) {
-    const std::string cmd = std::string(JAMFLOW_PYTHON) + " " + JAMFLOW_SOURCE_DIR +
-                            "/tests/io/check_xdmf.py " + xmf_path;
+    const std::string cmd = std::string(JAMFLOW_PYTHON) + " " + JAMFLOW_SOURCE_DIR + "/tests/io/check_xdmf.py " +
+                            xmf_path;
     EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
 #endif
@@ -291,7 +295,11 @@ TEST(Snapshot, InvalidInputThrowsEverywhereAndLeavesNoFile) {
   // gids that are not a permutation (every rank claims gid 0 as well)
   ParticleStore dup = store;
   dup.n_owned = 0;
-  dup.gid.clear(); dup.radius.clear(); dup.position.clear(); dup.velocity.clear(); dup.omega.clear();
+  dup.gid.clear();
+  dup.radius.clear();
+  dup.position.clear();
+  dup.velocity.clear();
+  dup.omega.clear();
   dup.push_back(0, 1.0, {});
   dup.push_back(world_rank() + 1, 1.0, {});
   dup.n_owned = 2;
@@ -388,7 +396,10 @@ TEST(H5File, ConcatenatedRowsAndAttributes) {
   const std::string path = dir.file("generic.h5");
   const int rank = world_rank(), size = world_size();
   std::vector<double> mine;  // rank r writes r + 1 rows of 2 columns: (100 r + i, -i)
-  for (int i = 0; i <= rank; ++i) { mine.push_back(100.0 * rank + i); mine.push_back(-i); }
+  for (int i = 0; i <= rank; ++i) {
+    mine.push_back(100.0 * rank + i);
+    mine.push_back(-i);
+  }
   {
     H5Writer w(MPI_COMM_WORLD, path);
     w.write_concat("checkpoint/rows", mine.data(), rank + 1, 2);
@@ -404,7 +415,10 @@ TEST(H5File, ConcatenatedRowsAndAttributes) {
   H5Reader r(MPI_COMM_WORLD, path);
   std::vector<double> expected;
   for (int q = 0; q < size; ++q)
-    for (int i = 0; i <= q; ++i) { expected.push_back(100.0 * q + i); expected.push_back(-i); }
+    for (int i = 0; i <= q; ++i) {
+      expected.push_back(100.0 * q + i);
+      expected.push_back(-i);
+    }
   EXPECT_EQ(r.read_double("checkpoint/rows"), expected);
   EXPECT_EQ(r.shape("checkpoint/rows"), (std::vector<std::uint64_t>{expected.size() / 2, 2}));
   EXPECT_EQ(r.read_own_rows_double("checkpoint/rows"), mine);
@@ -495,8 +509,9 @@ TEST(H5File, DamagedFilesAreBadInputInOneLineWithHdf5sReason) {
     s << in.rdbuf();
     bytes = s.str();
   }
-  const std::vector<std::pair<std::string, std::string>> damaged = {
-      {"empty.h5", ""}, {"truncated.h5", bytes.substr(0, bytes.size() / 2)}, {"text.h5", "[particles]\ncount = 3\n"}};
+  const std::vector<std::pair<std::string, std::string>> damaged = {{"empty.h5", ""},
+                                                                    {"truncated.h5", bytes.substr(0, bytes.size() / 2)},
+                                                                    {"text.h5", "[particles]\ncount = 3\n"}};
   const std::vector<std::string> reasons = {"file signature not found", "truncated file", "file signature not found"};
   for (std::size_t k = 0; k < damaged.size(); ++k) {
     const std::string path = dir.file(damaged[k].first);

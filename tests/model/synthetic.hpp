@@ -25,8 +25,8 @@ inline double log_space(double lo, double hi, int i, int n) {
 }
 
 // One row at scaled stress s; state from the model; relative noise on eta and absolute on f.
-inline FlowPoint synthetic_row(const FlowModel& model, double phi, double F_A, double s,
-                               std::mt19937& rng, double eta_noise, double f_noise) {
+inline FlowPoint synthetic_row(const FlowModel& model, double phi, double F_A, double s, std::mt19937& rng,
+                               double eta_noise, double f_noise) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   FlowPoint p;
   p.phi = phi;
@@ -49,8 +49,8 @@ inline FlowPoint synthetic_row(const FlowModel& model, double phi, double F_A, d
   return p;
 }
 
-inline std::vector<FlowPoint> synthetic_table(const TruthSet& t, unsigned seed = 12345,
-                                              double eta_noise = 0.02, double f_noise = 0.01) {
+inline std::vector<FlowPoint> synthetic_table(const TruthSet& t, unsigned seed = 12345, double eta_noise = 0.02,
+                                              double f_noise = 0.01) {
   std::mt19937 rng(seed);
   std::vector<FlowPoint> rows;
   FlowModel noncohesive;
@@ -58,8 +58,7 @@ inline std::vector<FlowPoint> synthetic_table(const TruthSet& t, unsigned seed =
   noncohesive.frictional = t.frictional;
   for (double phi : {0.50, 0.53, 0.55, 0.57, 0.58}) {
     for (int i = 0; i < 16; ++i) {
-      rows.push_back(synthetic_row(noncohesive, phi, 0.0, log_space(0.01, 100.0, i, 16), rng,
-                                   eta_noise, f_noise));
+      rows.push_back(synthetic_row(noncohesive, phi, 0.0, log_space(0.01, 100.0, i, 16), rng, eta_noise, f_noise));
     }
   }
   for (double phi : {0.52, 0.54, 0.56, 0.58, 0.60}) {
@@ -69,8 +68,7 @@ inline std::vector<FlowPoint> synthetic_table(const TruthSet& t, unsigned seed =
     const double sy = t.sigma_y(phi);
     rows.push_back(synthetic_row(cohesive, phi, t.F_A, 0.5 * sy, rng, eta_noise, f_noise));
     for (int i = 0; i < 22; ++i) {
-      rows.push_back(synthetic_row(cohesive, phi, t.F_A, log_space(1.05 * sy, 100.0, i, 22), rng,
-                                   eta_noise, f_noise));
+      rows.push_back(synthetic_row(cohesive, phi, t.F_A, log_space(1.05 * sy, 100.0, i, 22), rng, eta_noise, f_noise));
     }
   }
   return rows;

@@ -54,8 +54,7 @@ TEST(ModelAlgebra, FrictionFractionForms) {
   EXPECT_NEAR(stretched.value(1e-3), 0.0, 1e-12);
   for (const auto* f : {&stretched, &wc}) {
     for (double s : {0.05, 0.3, 2.0}) {
-      EXPECT_NEAR(f->derivative(s),
-                  central_difference([&](double x) { return f->value(x); }, s, 1e-6 * s), 1e-6);
+      EXPECT_NEAR(f->derivative(s), central_difference([&](double x) { return f->value(x); }, s, 1e-6 * s), 1e-6);
     }
   }
   EXPECT_THROW(friction_form_from_string("linear"), std::invalid_argument);
@@ -98,8 +97,7 @@ TEST(ModelAlgebra, SuperpositionIsSum) {
   model.frictional = example_frictional();
   model.hb = HerschelBulkley{0.03, 1.5, 0.5};
   const double s = 0.2, phi = 0.55;
-  EXPECT_DOUBLE_EQ(model.viscosity(phi, s),
-                   model.hb.viscosity(s) + model.frictional.viscosity(phi, s));
+  EXPECT_DOUBLE_EQ(model.viscosity(phi, s), model.hb.viscosity(s) + model.frictional.viscosity(phi, s));
   model.has_hb = false;
   EXPECT_DOUBLE_EQ(model.viscosity(phi, s), model.frictional.viscosity(phi, s));
 }

@@ -36,7 +36,12 @@ bool rate_decreases_somewhere(const FlowModel& model, double phi) {
   for (int i = 0; i <= 20000; ++i) {
     const double s = 1e-4 * std::pow(1e8, i / 20000.0);
     const double eta = model.viscosity(phi, s);
-    if (!std::isfinite(eta)) { if (previous >= 0.0) break; else continue; }
+    if (!std::isfinite(eta)) {
+      if (previous >= 0.0)
+        break;
+      else
+        continue;
+    }
     const double r = s / eta;
     if (previous >= 0.0 && r < previous) return true;
     previous = r;

@@ -5,17 +5,16 @@
 #include <string>
 #include <utility>
 
-#include "jamflow/model/fitting.hpp"
 #include "expect_param.hpp"
+#include "jamflow/model/fitting.hpp"
 #include "synthetic.hpp"
 
 using namespace jamflow::model;
 using jamflow::model::testing::expect_within;
-using jamflow::model::testing::TruthSet;
 using jamflow::model::testing::synthetic_table;
+using jamflow::model::testing::TruthSet;
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 TEST(ModelFit, FrictionFractionRecovered) {
   const FrictionFraction truth{FrictionForm::stretched, 0.3, 1.2};
@@ -64,8 +63,7 @@ TEST(ModelFit, TableFitRecoversKnownParameters) {
   // The divergence law through the fitted sigma_y(phi) finds phi_y^m.
   const AttractionModel model = build_attraction_model(report, 0.3, PhiInterpolation::divergence);
   EXPECT_EQ(model.sigma_y.form, PhiInterpolation::divergence);
-  EXPECT_LE(std::abs(model.sigma_y.phi_div.value - truth.phi_ym),
-            std::max(3.0 * model.sigma_y.phi_div.stderr_, 0.005));
+  EXPECT_LE(std::abs(model.sigma_y.phi_div.value - truth.phi_ym), std::max(3.0 * model.sigma_y.phi_div.stderr_, 0.005));
 }
 
 TEST(ModelFit, NonMonotonicYieldStressFallsBackToPiecewiseWithAReason) {

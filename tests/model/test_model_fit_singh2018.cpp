@@ -11,22 +11,21 @@
 
 #include <nlohmann/json.hpp>
 
+#include "expect_param.hpp"
 #include "jamflow/model/commands.hpp"
 #include "jamflow/model/fit_json.hpp"
 #include "jamflow/model/fitting.hpp"
-#include "expect_param.hpp"
 #include "synthetic.hpp"
 
 using namespace jamflow::model;
 namespace fs = std::filesystem;
+using jamflow::model::testing::expect_within;
 using jamflow::model::testing::log_space;
 using jamflow::model::testing::synthetic_row;
 using jamflow::model::testing::synthetic_table;
-using jamflow::model::testing::expect_within;
 using jamflow::model::testing::TruthSet;
 
 namespace {
-
 
 // Engine-like parameters (bench/results/fit_FA0/README.md, "The fit done the paper's way").
 FrictionalModel engine_like_truth() {
@@ -35,8 +34,7 @@ FrictionalModel engine_like_truth() {
 
 // F_A = 0 flow curves at five phi below phi_J^mu, 0.01-10^4 sigma0 (f from ~0 to ~1), relative
 // noise `noise` on eta_r and absolute 0.01 on the frictional fraction (fixed seed).
-std::vector<FlowPoint> noncohesive_table(const FrictionalModel& truth, unsigned seed = 2018,
-                                         double noise = 0.02) {
+std::vector<FlowPoint> noncohesive_table(const FrictionalModel& truth, unsigned seed = 2018, double noise = 0.02) {
   std::mt19937 rng(seed);
   FlowModel model;
   model.has_hb = false;
@@ -125,12 +123,17 @@ TEST(ModelFitSingh2018, IgnoresAMeasuredFractionThatSaturatesBelowOne) {
 
 TEST(ModelFitSingh2018, LimitRowRule) {
   const std::vector<FlowPoint> table = {
-      row(0.50, 0.3, 10), row(0.50, 10, 40),                      // top stress 10 < 0.3 x 100
-      row(0.54, 0.3, 20), row(0.54, 1, 44), row(0.54, 100, 340),  // both limits
-      row(0.56, 0.1, 33), row(0.56, 100, 1100),                   // both limits
-      row(0.58, 0.3, 56), row(0.58, 3, 820),                      // jams above: no frictional row
+      row(0.50, 0.3, 10),
+      row(0.50, 10, 40),  // top stress 10 < 0.3 x 100
+      row(0.54, 0.3, 20),
+      row(0.54, 1, 44),
+      row(0.54, 100, 340),  // both limits
+      row(0.56, 0.1, 33),
+      row(0.56, 100, 1100),  // both limits
+      row(0.58, 0.3, 56),
+      row(0.58, 3, 820),  // jams above: no frictional row
       row(0.58, 10, NAN, kStateShearJammed),
-      row(0.59, 1, 300),                                          // one flowing row: neither
+      row(0.59, 1, 300),  // one flowing row: neither
   };
   const JammingLimitRows limits = select_jamming_limit_rows(table, 0.3);
   ASSERT_EQ(limits.frictionless.size(), 4u);
@@ -167,8 +170,8 @@ TEST(ModelFitSingh2018, LimitLineIsExactOnExactData) {
 
 TEST(ModelFitSingh2018, RefusesATableWithoutAFrictionalLimit) {
   // Only phi 0.56 reaches high stress: the frictional line has one volume fraction.
-  const std::vector<FlowPoint> table = {row(0.54, 0.3, 20), row(0.54, 3, 80), row(0.56, 0.1, 33),
-                                        row(0.56, 1, 68),   row(0.56, 100, 1100)};
+  const std::vector<FlowPoint> table = {row(0.54, 0.3, 20), row(0.54, 3, 80), row(0.56, 0.1, 33), row(0.56, 1, 68),
+                                        row(0.56, 100, 1100)};
   try {
     fit_table(table, singh2018());
     FAIL() << "expected refusal";

@@ -30,8 +30,8 @@ TEST(Balance, PartitionMeetsUnequalTargetShares) {
   const auto grid = parallel::ColumnGrid::for_box(box, 2.0);
   const std::vector<int> weights(grid.count(), 9);  // uniform columns
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0) + grid.count();
-  for (const std::vector<double>& shares : {std::vector<double>{0.3, 0.7}, std::vector<double>{0.5, 0.5},
-                                            std::vector<double>{0.2, 0.3, 0.5}}) {
+  for (const std::vector<double>& shares :
+       {std::vector<double>{0.3, 0.7}, std::vector<double>{0.5, 0.5}, std::vector<double>{0.2, 0.3, 0.5}}) {
     const auto part = parallel::partition_columns(grid, weights, static_cast<int>(shares.size()), shares);
     std::vector<double> got(shares.size(), 0.0);
     for (int c = 0; c < grid.count(); ++c) got[part[c]] += weights[c] + 1.0;

@@ -58,8 +58,8 @@ bool within_halo_of_rank(const parallel::ColumnDecomposition& dec, const Vec3& x
   return false;
 }
 
-void check_ghosts_complete_and_exact(const parallel::ColumnDecomposition& dec, const Configuration& c,
-                                     ParticleStore& s, double h) {
+void check_ghosts_complete_and_exact(const parallel::ColumnDecomposition& dec, const Configuration& c, ParticleStore& s,
+                                     double h) {
   for (std::size_t i = 0; i < s.n_owned; ++i) s.velocity[i] = tag_velocity(s.gid[i]);
   parallel::HaloPlan plan = parallel::HaloPlan::build(dec, s, h);
   // forward: ghosts carry their owner's values

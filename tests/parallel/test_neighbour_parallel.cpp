@@ -49,8 +49,10 @@ BruteResult brute_pairs(const Configuration& c, double strain, double skin) {
       const double d = brute_distance(c.box, strain, c.position[i], c.position[j]);
       const double cut = lubrication_range(c.radius[i], c.radius[j]) + skin;
       const GidPair p{static_cast<GlobalId>(i), static_cast<GlobalId>(j)};
-      if (std::abs(d - cut) < 1e-9) res.borderline.insert(p);
-      else if (d < cut) res.pairs.insert(p);
+      if (std::abs(d - cut) < 1e-9)
+        res.borderline.insert(p);
+      else if (d < cut)
+        res.pairs.insert(p);
     }
   return res;
 }
@@ -58,7 +60,10 @@ BruteResult brute_pairs(const Configuration& c, double strain, double skin) {
 /// Gather the gid pairs found on all ranks to every rank.
 std::multiset<GidPair> gather_pairs(MPI_Comm comm, const std::vector<GidPair>& local) {
   std::vector<long long> flat;
-  for (auto& p : local) { flat.push_back(p.first); flat.push_back(p.second); }
+  for (auto& p : local) {
+    flat.push_back(p.first);
+    flat.push_back(p.second);
+  }
   int n = static_cast<int>(flat.size()), size = 0;
   MPI_Comm_size(comm, &size);
   std::vector<int> counts(size), displs(size, 0);
@@ -125,10 +130,9 @@ TEST_P(NeighbourAgainstBruteForce, SamePairs) {
   check_against_brute_force(n, phi, strain);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Strains, NeighbourAgainstBruteForce,
-    ::testing::Combine(::testing::Values(500, 2000), ::testing::Values(0.56, 0.60),
-                       ::testing::Values(0.0, 0.3, 0.5, 1.7, -0.4)));
+INSTANTIATE_TEST_SUITE_P(Strains, NeighbourAgainstBruteForce,
+                         ::testing::Combine(::testing::Values(500, 2000), ::testing::Values(0.56, 0.60),
+                                            ::testing::Values(0.0, 0.3, 0.5, 1.7, -0.4)));
 
 TEST(VerletList, RefusesBoxSmallerThanTwiceTheListRange) {
   neighbour::VerletList list(3.5, 0.4);

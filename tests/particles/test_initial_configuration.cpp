@@ -27,8 +27,8 @@ TEST_P(GenerateGrid, OverlapFreeWithRequestedVolumeFractionAndMix) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Particles, GenerateGrid,
-                         ::testing::Combine(::testing::Values(std::size_t{2}, std::size_t{100},
-                                                              std::size_t{500}, std::size_t{2000}),
+                         ::testing::Combine(::testing::Values(std::size_t{2}, std::size_t{100}, std::size_t{500},
+                                                              std::size_t{2000}),
                                             ::testing::Values(0.3, 0.56, 0.60)));
 
 TEST(GenerateConfiguration, NearRandomClosePackingN200) {
@@ -86,17 +86,35 @@ TEST(GenerateConfiguration, RejectsBadSpecs) {
   ok.count = 100;
   ok.volume_fraction = 0.5;
   auto expect_invalid = [](InitSpec s) { EXPECT_THROW(generate_configuration(s), std::invalid_argument); };
-  InitSpec s = ok; s.volume_fraction = 0.65; expect_invalid(s);
-  s = ok; s.volume_fraction = 0.0; expect_invalid(s);
-  s = ok; s.volume_fraction = std::nan(""); expect_invalid(s);
-  s = ok; s.count = 1; expect_invalid(s);
-  s = ok; s.size_ratio = 0.9; expect_invalid(s);
-  s = ok; s.small_volume_share = 1.5; expect_invalid(s);
-  s = ok; s.box_aspect_y = 0.0; expect_invalid(s);
+  InitSpec s = ok;
+  s.volume_fraction = 0.65;
+  expect_invalid(s);
+  s = ok;
+  s.volume_fraction = 0.0;
+  expect_invalid(s);
+  s = ok;
+  s.volume_fraction = std::nan("");
+  expect_invalid(s);
+  s = ok;
+  s.count = 1;
+  expect_invalid(s);
+  s = ok;
+  s.size_ratio = 0.9;
+  expect_invalid(s);
+  s = ok;
+  s.small_volume_share = 1.5;
+  expect_invalid(s);
+  s = ok;
+  s.box_aspect_y = 0.0;
+  expect_invalid(s);
   // Two spheres in a box smaller than a large diameter: a particle would touch its image.
-  s = ok; s.count = 2; s.box_aspect_z = 0.1; expect_invalid(s);
+  s = ok;
+  s.count = 2;
+  s.box_aspect_z = 0.1;
+  expect_invalid(s);
   try {
-    s = ok; s.volume_fraction = 0.7;
+    s = ok;
+    s.volume_fraction = 0.7;
     generate_configuration(s);
     FAIL();
   } catch (const std::invalid_argument& e) {

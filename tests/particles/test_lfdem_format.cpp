@@ -21,9 +21,7 @@ std::string temp_path(const std::string& name) {
   return ::testing::TempDir() + "jamflow_particles_" + std::to_string(::getpid()) + "_" + name;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream(path) << text;
-}
+void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 
 /// The message of the runtime_error thrown by reading `path` ("" if none).
 std::string read_error(const std::string& path) {

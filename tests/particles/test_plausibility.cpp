@@ -51,7 +51,9 @@ TEST(Plausibility, NamesEachImpossibleFeature) {
   EXPECT_NE(with([](Configuration& c) { c.position[3].x = 1e308; }).find("box lengths away"), std::string::npos);
   EXPECT_NE(with([](Configuration& c) { c.box = {2, 2, 2}; }).find("cannot hold"), std::string::npos);
   EXPECT_NE(with([](Configuration& c) { c.box = {1e3, 1e3, 1e3}; }).find("far too large"), std::string::npos);
-  EXPECT_EQ(with([](Configuration& c) { c.position[1] = {1.5, 1, 1}; }),
+  EXPECT_EQ(with([](Configuration& c) {
+              c.position[1] = {1.5, 1, 1};
+            }),
             "particle 0 and particle 1 lie on top of each other (the centre of one is inside the other)");
 }
 

@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
-#include <unordered_map>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -114,8 +114,8 @@ inline std::vector<double> gather_by_gid(const ParticleStore& s, const std::vect
   std::vector<double> all_val(root ? static_cast<std::size_t>(total) * width : 0);
   MPI_Gatherv(gids.data(), n, MPI_LONG_LONG, all_gid.data(), counts.data(), displs.data(), MPI_LONG_LONG, 0,
               MPI_COMM_WORLD);
-  MPI_Gatherv(per_owned.data(), n * width, MPI_DOUBLE, all_val.data(), vcounts.data(), vdispls.data(), MPI_DOUBLE,
-              0, MPI_COMM_WORLD);
+  MPI_Gatherv(per_owned.data(), n * width, MPI_DOUBLE, all_val.data(), vcounts.data(), vdispls.data(), MPI_DOUBLE, 0,
+              MPI_COMM_WORLD);
   if (!root) return {};
   if (static_cast<std::size_t>(total) != n_global) throw std::runtime_error("gather_by_gid: particle count mismatch");
   std::vector<double> table(n_global * width, 0.0);
@@ -169,7 +169,8 @@ inline std::vector<ReferencePair> reference_pairs(const Configuration& c, const 
         const auto f = p.contact ? dash : interactions::lubrication_factors(p.h, m.regularisation);
         p.coef = interactions::scale(interactions::bare_coefficients(ai, aj), f);
         p.blocks = interactions::pair_resistance(p.coef, p.n,
-                                                 p.contact ? interactions::LubricationModel::tangential : m.lubrication);
+                                                 p.contact ? interactions::LubricationModel::tangential
+                                                           : m.lubrication);
       }
       out.push_back(p);
     }
@@ -180,8 +181,7 @@ using BlockKey = std::pair<std::size_t, std::size_t>;  // (row gid, column gid)
 
 /// R_FU by gid blocks: one-body drag (method 2.4) plus the four blocks of every pair.
 inline std::map<BlockKey, interactions::Block6> reference_blocks(const Configuration& c,
-                                                                 const std::vector<ReferencePair>& ps,
-                                                                 double drag) {
+                                                                 const std::vector<ReferencePair>& ps, double drag) {
   std::map<BlockKey, interactions::Block6> R;
   for (std::size_t i = 0; i < c.size(); ++i) {
     interactions::Block6 d{};

@@ -151,8 +151,7 @@ TEST(CoulombCone, NeverViolatedAndCopiesStayIdentical) {
   const Configuration config = compressed_configuration(100, 0.60, 0.99, 5);
   DistributedSystem sys(config, model);
   for (const auto& p : reference_pairs(config, model))
-    if (p.contact)
-      sys.contacts.set({GlobalId(p.i), GlobalId(p.j)}, interactions::start_contact(model.contact));
+    if (p.contact) sys.contacts.set({GlobalId(p.i), GlobalId(p.j)}, interactions::start_contact(model.contact));
   sys.rebuild();  // keeps only the entries of pairs with an owned particle
 
   const double dt = 4e-3, rate = 1.0;

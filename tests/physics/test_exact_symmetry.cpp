@@ -52,8 +52,8 @@ TEST(ExactSymmetry, AssembledMatrixIsSymmetricBitwise) {
     const auto it = entry.find(static_cast<std::int64_t>(t.cols[k]) * n + t.rows[k]);
     ASSERT_NE(it, entry.end());
     if (!same_bits(it->second, t.values[k]) && different++ < 3)
-      ADD_FAILURE() << "A(" << t.rows[k] << "," << t.cols[k] << ") = " << t.values[k] << " but A(" << t.cols[k]
-                    << "," << t.rows[k] << ") = " << it->second;
+      ADD_FAILURE() << "A(" << t.rows[k] << "," << t.cols[k] << ") = " << t.values[k] << " but A(" << t.cols[k] << ","
+                    << t.rows[k] << ") = " << it->second;
   }
   EXPECT_EQ(different, 0u) << "entries differing from their transpose";
 }

@@ -277,7 +277,7 @@ TEST_P(PairResistance, NoLubricationBeyondTheCutOff) {
 INSTANTIATE_TEST_SUITE_P(Radii, PairResistance,
                          ::testing::Values(PairCase{1.0, 1.0}, PairCase{1.0, 1.4}, PairCase{1.4, 1.0}),
                          [](const auto& info) {
-                           return info.param.ai == info.param.aj ? std::string("equal")
+                           return info.param.ai == info.param.aj  ? std::string("equal")
                                   : info.param.ai < info.param.aj ? std::string("small_first")
                                                                   : std::string("large_first");
                          });

@@ -58,8 +58,8 @@ TEST_F(DenseMatrix, IsSymmetric) {
       ++missing;
     } else if (std::fabs(it->second - t.values[k]) > 1e-14 * (std::fabs(t.values[k]) + 1.0)) {
       if (different++ < 5)
-        ADD_FAILURE() << "A(" << t.rows[k] << "," << t.cols[k] << ") = " << t.values[k] << " but A(" << t.cols[k]
-                      << "," << t.rows[k] << ") = " << it->second;
+        ADD_FAILURE() << "A(" << t.rows[k] << "," << t.cols[k] << ") = " << t.values[k] << " but A(" << t.cols[k] << ","
+                      << t.rows[k] << ") = " << it->second;
     }
   }
   EXPECT_EQ(missing, 0u) << "stored entries without a stored transpose";

@@ -58,7 +58,7 @@ SymTensor unit_strain() {
 }
 
 struct Reference {
-  std::vector<double> rhs, velocity;  // 6 per gid
+  std::vector<double> rhs, velocity;                          // 6 per gid
   SymTensor lubrication, dashpot, strain, spring, repulsion;  // sigma0 units
 };
 
@@ -69,8 +69,8 @@ void add6(std::vector<double>& v, std::size_t g, const Vec3& f, const Vec3& t) {
   }
 }
 
-Reference serial_reference(const Configuration& c, const std::vector<ReferencePair>& ps,
-                           const pairs::ContactBook& book, const pairs::InteractionModel& m) {
+Reference serial_reference(const Configuration& c, const std::vector<ReferencePair>& ps, const pairs::ContactBook& book,
+                           const pairs::InteractionModel& m) {
   const std::size_t n = c.size();
   Reference ref;
   ref.rhs.assign(6 * n, 0.0);
@@ -78,7 +78,7 @@ Reference serial_reference(const Configuration& c, const std::vector<ReferencePa
   for (const auto& p : ps) {
     const double ai = c.radius[p.i], aj = c.radius[p.j];
     const Vec3 ui_inf = affine_u(c.position[p.i]), uj_inf = affine_u(c.position[p.i] + p.r);  // j's image
-    if (p.lubricated) {  // R_FE:E (method 2.3)
+    if (p.lubricated) {                                                                       // R_FE:E (method 2.3)
       const auto f = interactions::flow_driven(p.coef, p.n, E, m.lubrication);
       add6(ref.rhs, p.i, f.fi, f.ti);
       add6(ref.rhs, p.j, f.fj, f.tj);
@@ -88,7 +88,8 @@ Reference serial_reference(const Configuration& c, const std::vector<ReferencePa
       const auto d = interactions::resistive_forces(p.blocks, ui_inf, kAffineOmega, uj_inf, kAffineOmega);
       add6(ref.rhs, p.i, d.fi, d.ti);
       add6(ref.rhs, p.j, d.fj, d.tj);
-      const auto s = interactions::spring_forces(ai, aj, p.h, p.n, *book.find({(GlobalId)p.i, (GlobalId)p.j}), m.contact);
+      const auto s = interactions::spring_forces(ai, aj, p.h, p.n, *book.find({(GlobalId)p.i, (GlobalId)p.j}),
+                                                 m.contact);
       add6(ref.rhs, p.i, s.fi, s.ti);
       add6(ref.rhs, p.j, s.fj, s.tj);
       ref.spring += sym_outer(p.r, s.fi);  // Batchelor r x F, split a_i/a_s + a_j/a_s = 1 (method 7)
@@ -115,8 +116,8 @@ Reference serial_reference(const Configuration& c, const std::vector<ReferencePa
     }
     if (p.contact) {
       const Vec3 ui_inf = affine_u(c.position[p.i]), uj_inf = affine_u(c.position[p.i] + p.r);
-      const auto d = interactions::resistive_forces(p.blocks, u(p.i) + ui_inf, w(p.i) + kAffineOmega,
-                                                    u(p.j) + uj_inf, w(p.j) + kAffineOmega);
+      const auto d = interactions::resistive_forces(p.blocks, u(p.i) + ui_inf, w(p.i) + kAffineOmega, u(p.j) + uj_inf,
+                                                    w(p.j) + kAffineOmega);
       ref.dashpot += sym_outer(p.r, d.fi);
     }
   }
@@ -150,7 +151,8 @@ TEST_P(VelocityAndStress, AgreeWithSerialDenseSolve) {
   sys.contacts = make_contacts(config, ref_pairs, model);
   const auto forces = pairs::evaluate_forces(sys.store, sys.pairs, sys.contacts, model);
   std::vector<double> rhs(6 * sys.store.n_owned);
-  for (std::size_t k = 0; k < rhs.size(); ++k) rhs[k] = forces.flow[k] + forces.of("contact")[k] + forces.of("repulsion")[k];
+  for (std::size_t k = 0; k < rhs.size(); ++k)
+    rhs[k] = forces.flow[k] + forces.of("contact")[k] + forces.of("repulsion")[k];
 
   hydro::ResistanceSystem R(MPI_COMM_WORLD, "", jamflow::testing_support::reference_solver_options(1e-13));
   sys.assemble(R);
@@ -197,12 +199,14 @@ TEST_P(VelocityAndStress, AgreeWithSerialDenseSolve) {
   expect_tensor_near(sums[2], ref.strain, 1e-12 * s_scale, "lubrication M:E");
   expect_tensor_near(sums[3], ref.spring, 1e-12 * s_scale, "spring r x F");
   expect_tensor_near(sums[4], ref.repulsion, 1e-12 * s_scale, "repulsion r x F");
-  if (compression < 1.0) { EXPECT_GT(max_abs(ref.spring), 0.0); }
+  if (compression < 1.0) {
+    EXPECT_GT(max_abs(ref.spring), 0.0);
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Configurations, VelocityAndStress, ::testing::Values(1.0, 0.99),
-                         [](const auto& info) { return info.param < 1.0 ? std::string("with_contacts")
-                                                                         : std::string("no_contacts"); });
+INSTANTIATE_TEST_SUITE_P(Configurations, VelocityAndStress, ::testing::Values(1.0, 0.99), [](const auto& info) {
+  return info.param < 1.0 ? std::string("with_contacts") : std::string("no_contacts");
+});
 
 }  // namespace
 }  // namespace jamflow::physics_test

@@ -70,9 +70,7 @@ void write(const std::string& path, const Content& c) {
   w.close();
 }
 
-std::string temp_path() {
-  return ::testing::TempDir() + "jamflow_checkpoint_" + std::to_string(::getpid()) + ".h5";
-}
+std::string temp_path() { return ::testing::TempDir() + "jamflow_checkpoint_" + std::to_string(::getpid()) + ".h5"; }
 
 /// The InputError message of reading `c` back ("accepted" if it reads).
 std::string error_of(const Content& c) {
@@ -109,8 +107,13 @@ TEST(CheckpointInput, AnUndamagedFileReadsBack) {
 
 TEST(CheckpointInput, InconsistentDatasetsNameThemselves) {
   expect_refused([](Content& c) { c.position.resize(21); }, "/particles/position holds 21 values, expected 3 x 8");
-  expect_refused([](Content& c) { c.xi.push_back(0.0); c.xi.push_back(0.0); c.xi.push_back(0.0); },
-                 "/contacts/gids, /contacts/xi_t, /contacts/state disagree");
+  expect_refused(
+      [](Content& c) {
+        c.xi.push_back(0.0);
+        c.xi.push_back(0.0);
+        c.xi.push_back(0.0);
+      },
+      "/contacts/gids, /contacts/xi_t, /contacts/state disagree");
   expect_refused([](Content& c) { c.contact_gids = {3, 9}; }, "/contacts/gids row 0: pair (3, 9)");
   expect_refused([](Content& c) { c.contact_gids = {4, 4}; }, "/contacts/gids row 0");
   expect_refused([](Content& c) { c.state = {7}; }, "/contacts/state row 0: state 7");

@@ -12,7 +12,7 @@ using namespace jamflow::simulation;
 
 namespace {
 FlowStateCriteria defaults() { return FlowStateCriteria{}; }  // 0.01, 0.01, 50, 50, 0.5
-}
+}  // namespace
 
 TEST(FlowState, SteadyFlowIsNeverArrested) {
   const double sigma = 2.0, rate = sigma / 1000.0;  // eta_r = 1000 < rest_time/rest_strain = 5000
@@ -211,7 +211,7 @@ TEST(Statistics, BlockAveragesAndErrorsMatchAHandComputation) {
   RheologyRow r;
   r.stress = 4.0;
   r.eta_parts.assign(4, 0.0);  // hydrodynamic, contact, repulsion, attraction
-  rows.push_back(r);  // strain 0
+  rows.push_back(r);           // strain 0
   // transient: 2 rows up to strain 0.2 (transient 1/3 of 0.6)
   for (int k = 1; k <= 2; ++k) {
     r.strain = 0.1 * k;

@@ -64,10 +64,9 @@ std::string scratch(const std::string& name) {
 
 /// A short stress-controlled run of the default scene, with a snapshot at the end.
 int run(const std::string& dir, double push) {
-  const config::Scene scene = config::load_scene(
-      std::string(JAMFLOW_SOURCE_DIR) + "/scenes/default.toml",
-      {"shear.strain=0.004", "output.data_interval=0.001", "output.snapshot_interval=0.004",
-       "output.checkpoint_interval=0"});
+  const config::Scene scene = config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/default.toml",
+                                                 {"shear.strain=0.004", "output.data_interval=0.001",
+                                                  "output.snapshot_interval=0.004", "output.checkpoint_interval=0"});
   simulation::RunOptions o;
   o.out_dir = dir;
   o.quiet = true;
@@ -186,7 +185,8 @@ TEST(RegisteredKind, AppearsInTheRheologySummaryAndSnapshotsByName) {
   const nlohmann::json j = nlohmann::json::parse(sj);
   ASSERT_TRUE(j["eta_contributions"].contains("push"));
   EXPECT_TRUE(std::isfinite(j["eta_contributions"]["push"]["mean"].get<double>()));
-  for (const char* k : {"hydrodynamic", "contact", "repulsion", "attraction"}) EXPECT_TRUE(j["eta_contributions"].contains(k));
+  for (const char* k : {"hydrodynamic", "contact", "repulsion", "attraction"})
+    EXPECT_TRUE(j["eta_contributions"].contains(k));
 
   // The snapshot names it, and its records are the kernel: |F| = F along -n, gap < g.
   const io::SnapshotFile snap = io::read_snapshot(MPI_COMM_WORLD, pushed + "/snapshots/snapshot_00001.h5");

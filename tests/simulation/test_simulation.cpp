@@ -36,7 +36,8 @@ int world_size() {
 }
 
 std::string scratch(const std::string& name) {
-  std::string dir = (fs::temp_directory_path() / ("jamflow_test_sim_np" + std::to_string(world_size()) + "_" + name)).string();
+  std::string dir =
+      (fs::temp_directory_path() / ("jamflow_test_sim_np" + std::to_string(world_size()) + "_" + name)).string();
   if (world_rank() == 0) fs::remove_all(dir);
   MPI_Barrier(MPI_COMM_WORLD);
   return dir;
@@ -94,8 +95,7 @@ bool run_one_rank_then_all(const config::Scene& scene, const std::string& one, c
 double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 
 /// The rheology rows of two runs: same count, rate and eta_r to 1e-6 (solver tolerance).
-void expect_same_rows(const std::vector<simulation::RheologyRow>& a,
-                      const std::vector<simulation::RheologyRow>& ref) {
+void expect_same_rows(const std::vector<simulation::RheologyRow>& a, const std::vector<simulation::RheologyRow>& ref) {
   ASSERT_EQ(a.size(), ref.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     EXPECT_LT(rel(a[k].rate, ref[k].rate), 1e-6) << "row " << k;
@@ -146,7 +146,8 @@ TEST(LfdemReference, TextbookRotationalStressletValueIsReported) {
   // Not a published number: the Jeffrey (1992) Y^H convention changes the stresslet split
   // of unequal pairs. Print it, and check the difference is small and of known origin.
   const std::string dir = scratch("textbook");
-  ASSERT_EQ(run(MPI_COMM_WORLD, reference_scene({"lubrication.rotational_stresslet=jeffrey", "shear.strain=0.001"}), dir),
+  ASSERT_EQ(run(MPI_COMM_WORLD, reference_scene({"lubrication.rotational_stresslet=jeffrey", "shear.strain=0.001"}),
+                dir),
             simulation::kFinished);
   const auto rows = read_rows(dir);
   if (world_rank() == 0)
@@ -239,7 +240,9 @@ TEST(Timings, PerRankLoadsCoverEveryParticleOnce) {
   for (const auto& r : t.at("per_rank")) {
     owned += r.at("owned").get<double>();
     owned_max = std::max(owned_max, r.at("owned").get<double>());
-    if (world_size() > 1) { EXPECT_GT(r.at("ghosts").get<double>(), 0.0); }
+    if (world_size() > 1) {
+      EXPECT_GT(r.at("ghosts").get<double>(), 0.0);
+    }
     EXPECT_GE(r.at("seconds").at("solve").get<double>(), 0.0);
   }
   EXPECT_EQ(owned, 200.0);  // scenes/lfdem_check.toml
@@ -285,10 +288,11 @@ TEST(Determinism, ImplicitContactsAgreeBetweenOneRankAndAllRanks) {
   // tolerance, as the explicit step does.
   const std::string one = scratch("implicit_one"), all = scratch("implicit_all");
   const std::string state = std::string(JAMFLOW_SOURCE_DIR) + "/bench/testdata/states/N500_s1/final_configuration.dat";
-  auto scene = config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/validation.toml",
-                                  {"particles.configuration=" + state, "contact.stiffness=fixed", "contact.kn=403.53607",
-                                   "shear.strain=0.0003", "output.data_interval=0.0001", "output.checkpoint_interval=0",
-                                   "solver.ksp_rtol=1e-10", "integrator.implicit_contacts=true"});
+  auto scene =
+      config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/validation.toml",
+                         {"particles.configuration=" + state, "contact.stiffness=fixed", "contact.kn=403.53607",
+                          "shear.strain=0.0003", "output.data_interval=0.0001", "output.checkpoint_interval=0",
+                          "solver.ksp_rtol=1e-10", "integrator.implicit_contacts=true"});
   ASSERT_TRUE(run_one_rank_then_all(scene, one, all));
   if (world_rank() != 0) return;
   expect_same_rows(read_rows(all), read_rows(one));
@@ -298,8 +302,8 @@ TEST(TargetError, ARunEndsOnceItsErrorIsReachedAndNotBefore) {
   // statistics.target_error ends a flowing run early, with end_reason "target_error" and the
   // summary's error bar within the target; a target it cannot reach lets it run to its strain.
   const std::string early = scratch("target_early"), full = scratch("target_full");
-  const std::vector<std::string> common = {"shear.strain=0.004", "output.data_interval=0.0001",
-                                           "statistics.blocks=4", "statistics.min_strain=0.002"};
+  const std::vector<std::string> common = {"shear.strain=0.004", "output.data_interval=0.0001", "statistics.blocks=4",
+                                           "statistics.min_strain=0.002"};
   auto with = [&](const std::string& target) {
     auto o = common;
     o.push_back("statistics.target_error=" + target);

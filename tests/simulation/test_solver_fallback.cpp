@@ -54,7 +54,9 @@ checkpoint_interval = 0
     std::ifstream in(dir + "/timings.json");
     const auto t = nlohmann::json::parse(in);
     EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 1);
-    if (t.at("rebuilds").get<int>() > 1) { EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 2); }
+    if (t.at("rebuilds").get<int>() > 1) {
+      EXPECT_GE(t.at("preconditioner_fallbacks").get<int>(), 2);
+    }
   }
 }
 

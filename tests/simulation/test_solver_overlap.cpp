@@ -8,8 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <string>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "jamflow/config/scene.hpp"
 #include "jamflow/simulation/run.hpp"
@@ -38,7 +38,8 @@ checkpoint_interval = 0
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   const std::string dir =
-      (std::filesystem::temp_directory_path() / ("jamflow_test_overlap_" + name + "_np" + std::to_string(size))).string();
+      (std::filesystem::temp_directory_path() / ("jamflow_test_overlap_" + name + "_np" + std::to_string(size)))
+          .string();
   simulation::RunOptions o;
   o.out_dir = dir;
   o.quiet = true;

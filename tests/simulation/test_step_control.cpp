@@ -65,13 +65,15 @@ const std::string kStiffState = scene(R"(
 [particles]
 count = 500
 volume_fraction = 0.56
-configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/bench/testdata/states/N500_s1/final_configuration.dat"
+configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) +
+                                          R"(/bench/testdata/states/N500_s1/final_configuration.dat"
 [contact]
 stiffness = "fixed"
 kn = 403.53607
 [solver]
 ksp_rtol = 1e-10
-)", 1.0, 0.005);
+)",
+                                      1.0, 0.005);
 
 }  // namespace
 
@@ -95,8 +97,10 @@ TEST(StepControl, ErrorControllerKeepsTheDisplacementStepsOfASmoothFlow) {
 [particles]
 count = 200
 volume_fraction = 0.45
-configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) + R"(/data/reference/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"
-)", 5.0, 0.01);
+configuration = ")" + std::string(JAMFLOW_SOURCE_DIR) +
+                                       R"(/data/reference/D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"
+)",
+                                   5.0, 0.01);
   const Result plain = run(smooth, {"integrator.error_tol=0"}, "smooth_plain");
   const Result controlled = run(smooth, {"integrator.error_tol=1e-4"}, "smooth_controlled");
   EXPECT_EQ(controlled.steps, plain.steps);
@@ -128,10 +132,8 @@ TEST(StepControl, WithImplicitContactsTheNormalStiffnessNoLongerSetsTheStep) {
   const Result explicit_soft = run(kStiffState, {kt_soft}, "kn_explicit_soft");
   const Result explicit_stiff = run(kStiffState, {stiff10, kt_fixed}, "kn_explicit_stiff");
   const Result implicit_soft = run(kStiffState, {"integrator.implicit_contacts=true", kt_soft}, "kn_implicit_soft");
-  const Result implicit_stiff =
-      run(kStiffState, {"integrator.implicit_contacts=true", stiff10, kt_fixed}, "kn_implicit_stiff");
-  EXPECT_GT(explicit_stiff.steps, 2.0 * explicit_soft.steps)
-      << explicit_soft.steps << " -> " << explicit_stiff.steps;
-  EXPECT_LT(implicit_stiff.steps, 1.5 * implicit_soft.steps)
-      << implicit_soft.steps << " -> " << implicit_stiff.steps;
+  const Result implicit_stiff = run(kStiffState, {"integrator.implicit_contacts=true", stiff10, kt_fixed},
+                                    "kn_implicit_stiff");
+  EXPECT_GT(explicit_stiff.steps, 2.0 * explicit_soft.steps) << explicit_soft.steps << " -> " << explicit_stiff.steps;
+  EXPECT_LT(implicit_stiff.steps, 1.5 * implicit_soft.steps) << implicit_soft.steps << " -> " << implicit_stiff.steps;
 }

@@ -27,15 +27,21 @@ int world_rank() {
 nlohmann::json run_and_read(const std::string& name, const std::vector<std::string>& extra) {
   // A committed steady state with contacts (bench/testdata/states/N500_s1: phi 0.56, 1 sigma0).
   const std::string src = JAMFLOW_SOURCE_DIR;
-  std::vector<std::string> sets = {
-      "particles.configuration=\"" + src + "/bench/testdata/states/N500_s1/final_configuration.dat\"",
-      "shear.stress=1", "contact.stiffness=\"adaptive\"", "contact.kn=2000", "contact.overlap_target=0.2",
-      "shear.strain=0.003", "output.data_interval=1", "output.checkpoint_interval=0"};
+  std::vector<std::string> sets = {"particles.configuration=\"" + src +
+                                       "/bench/testdata/states/N500_s1/final_configuration.dat\"",
+                                   "shear.stress=1",
+                                   "contact.stiffness=\"adaptive\"",
+                                   "contact.kn=2000",
+                                   "contact.overlap_target=0.2",
+                                   "shear.strain=0.003",
+                                   "output.data_interval=1",
+                                   "output.checkpoint_interval=0"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const config::Scene scene = config::load_scene(src + "/scenes/validation.toml", sets);
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  const std::string dir = (fs::temp_directory_path() / ("jamflow_test_adapt_np" + std::to_string(size) + "_" + name)).string();
+  const std::string dir =
+      (fs::temp_directory_path() / ("jamflow_test_adapt_np" + std::to_string(size) + "_" + name)).string();
   if (world_rank() == 0) fs::remove_all(dir);
   MPI_Barrier(MPI_COMM_WORLD);
   simulation::RunOptions o;

@@ -50,8 +50,8 @@ std::string to_string(Find f);
 std::optional<Find> parse_find(const std::string& text);
 
 struct SearchSettings {
-  double from = 0.0, to = 0.0;   ///< the stress range probed, 0 < from < to
-  double ratio = 1.5;            ///< a boundary is located once hi/lo <= ratio (> 1)
+  double from = 0.0, to = 0.0;  ///< the stress range probed, 0 < from < to
+  double ratio = 1.5;           ///< a boundary is located once hi/lo <= ratio (> 1)
   Find find = Find::both;
   std::size_t max_stresses = 0;  ///< at most this many distinct stresses probed; 0 = no limit
 };

@@ -14,22 +14,22 @@ namespace jamflow::campaign {
 
 struct CampaignOptions {
   std::string campaign_file;
-  int jobs = 1;                        ///< --jobs J
-  int ranks_per_job = 1;               ///< --ranks-per-job R
-  bool fit = false;                    ///< --fit: jamflow fit of table.csv into <out>/fit
-  bool plots = false;                  ///< --plots: the tools/plot_*.py figures into <out>/plots
-  bool dry_run = false;                ///< --dry-run: validate and print the plan only
-  std::string emit;                    ///< --emit slurm|pbs|mpirun ("" = run locally)
-  std::string emit_out;                ///< --out DIR for --emit
-  std::string jamflow_executable;      ///< the CLI fills it from /proc/self/exe
+  int jobs = 1;                            ///< --jobs J
+  int ranks_per_job = 1;                   ///< --ranks-per-job R
+  bool fit = false;                        ///< --fit: jamflow fit of table.csv into <out>/fit
+  bool plots = false;                      ///< --plots: the tools/plot_*.py figures into <out>/plots
+  bool dry_run = false;                    ///< --dry-run: validate and print the plan only
+  std::string emit;                        ///< --emit slurm|pbs|mpirun ("" = run locally)
+  std::string emit_out;                    ///< --out DIR for --emit
+  std::string jamflow_executable;          ///< the CLI fills it from /proc/self/exe
   std::vector<std::string> petsc_options;  ///< after "--", passed to every fresh run
-  std::string mpirun = "mpirun";       ///< "" = no launcher (tests)
-  std::string python;                  ///< "" = the build's JAMFLOW_PYTHON (/usr/bin/python3)
-  std::string tools_dir;               ///< "" = data_dir("tools")
-  std::string templates_dir;           ///< "" = data_dir("job-templates")
+  std::string mpirun = "mpirun";           ///< "" = no launcher (tests)
+  std::string python;                      ///< "" = the build's JAMFLOW_PYTHON (/usr/bin/python3)
+  std::string tools_dir;                   ///< "" = data_dir("tools")
+  std::string templates_dir;               ///< "" = data_dir("job-templates")
   double progress_interval_s = 30.0;
-  std::ostream* out = nullptr;         ///< progress and plan; nullptr = std::cout
-  std::ostream* err = nullptr;         ///< one-line errors; nullptr = std::cerr
+  std::ostream* out = nullptr;  ///< progress and plan; nullptr = std::cout
+  std::ostream* err = nullptr;  ///< one-line errors; nullptr = std::cerr
 };
 
 /// The folder `sub` (tools, job-templates) of jamflow's data: $JAMFLOW_DATA_DIR/sub when that

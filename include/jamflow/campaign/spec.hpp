@@ -24,29 +24,29 @@ class CampaignError : public InputError {
 
 /// One value of a sweep axis.
 struct SweepValue {
-  std::string toml;    ///< the value as TOML text, as passed in "--set key=<toml>"
-  std::string label;   ///< its text in folder names (%g for numbers)
+  std::string toml;              ///< the value as TOML text, as passed in "--set key=<toml>"
+  std::string label;             ///< its text in folder names (%g for numbers)
   std::optional<double> number;  ///< numeric value (integers and floats), for ordering
 };
 
 /// One swept scene key ("shear.stress") and its values, in the order given.
 struct Axis {
-  std::string key;     ///< "section.key", a documented scene key
-  std::string alias;   ///< short name used in folder names (alias_for_key)
+  std::string key;    ///< "section.key", a documented scene key
+  std::string alias;  ///< short name used in folder names (alias_for_key)
   std::vector<SweepValue> values;
 };
 
 /// Settings that only the emitted cluster job scripts use ([cluster] table).
 struct ClusterSettings {
   int nodes = 1;
-  std::string time = "24:00:00";      ///< wall-clock limit per array task
-  std::string partition;              ///< "" = site default (no directive written)
-  std::string account;                ///< "" = none
-  std::string queue;                  ///< PBS queue; "" = none
-  std::vector<std::string> modules;   ///< "module load" arguments, one line each
-  std::string launcher;               ///< "" = srun (slurm) / mpiexec -n R (pbs) / mpirun -np R
-  int max_concurrent = 0;             ///< slurm "%N" array throttle; 0 = none
-  std::string templates_dir;          ///< "" = the job-templates/ folder of the source tree
+  std::string time = "24:00:00";     ///< wall-clock limit per array task
+  std::string partition;             ///< "" = site default (no directive written)
+  std::string account;               ///< "" = none
+  std::string queue;                 ///< PBS queue; "" = none
+  std::vector<std::string> modules;  ///< "module load" arguments, one line each
+  std::string launcher;              ///< "" = srun (slurm) / mpiexec -n R (pbs) / mpirun -np R
+  int max_concurrent = 0;            ///< slurm "%N" array throttle; 0 = none
+  std::string templates_dir;         ///< "" = the job-templates/ folder of the source tree
 };
 
 /// Where a continued point starts (options.continue_from, docs/campaigns.md section 3).
@@ -58,11 +58,11 @@ enum class ContinueFrom {
 /// A parsed campaign file.
 struct CampaignSpec {
   std::string name;
-  std::string campaign_file;          ///< absolute path
-  std::string base_scene;             ///< absolute path of the base scene file
-  std::string out_dir;                ///< absolute; default <campaign dir>/runs/<name>
-  std::vector<Axis> axes;             ///< in canonical order (axis_order), shear.stress last
-  std::vector<std::string> fixed;     ///< "section.key=value" overrides for every point
+  std::string campaign_file;       ///< absolute path
+  std::string base_scene;          ///< absolute path of the base scene file
+  std::string out_dir;             ///< absolute; default <campaign dir>/runs/<name>
+  std::vector<Axis> axes;          ///< in canonical order (axis_order), shear.stress last
+  std::vector<std::string> fixed;  ///< "section.key=value" overrides for every point
   bool continuation = false;
   ContinueFrom continue_from = ContinueFrom::previous;
   ClusterSettings cluster;
@@ -70,12 +70,12 @@ struct CampaignSpec {
 
 /// One point of the campaign.
 struct Point {
-  std::size_t index = 0;              ///< position in points(), 0-based
-  std::string folder;                 ///< e.g. "phi0.56_FA0.3_N500_seed1_stress10"
-  std::vector<std::string> sets;      ///< the axis overrides "section.key=value"
+  std::size_t index = 0;                 ///< position in points(), 0-based
+  std::string folder;                    ///< e.g. "phi0.56_FA0.3_N500_seed1_stress10"
+  std::vector<std::string> sets;         ///< the axis overrides "section.key=value"
   std::vector<std::size_t> value_index;  ///< chosen value of each axis
   std::optional<std::size_t> previous;   ///< continuation: the point it starts from
-  std::size_t chain = 0;              ///< continuation chain (= index without continuation)
+  std::size_t chain = 0;                 ///< continuation chain (= index without continuation)
 };
 
 /// The point that point `index` continues from, given the flow states ("state" of
@@ -83,8 +83,7 @@ struct Point {
 /// point down its chain that ended "flowing". nullopt: it starts from its own scene's
 /// configuration (no predecessor, or none of them flowed). Only the chain below `index` is read.
 std::optional<std::size_t> continuation_source(const CampaignSpec& spec, const std::vector<Point>& points,
-                                               std::size_t index,
-                                               const std::vector<std::string>& flow_states);
+                                               std::size_t index, const std::vector<std::string>& flow_states);
 
 /// The options.continue_from value as written in campaign files ("previous", "last_flowing").
 std::string to_string(ContinueFrom c);

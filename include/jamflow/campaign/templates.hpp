@@ -32,17 +32,14 @@ std::string points_file_text(const CampaignSpec& spec, const std::vector<Point>&
 std::string substitute(const std::string& text, const std::map<std::string, std::string>& variables);
 
 /// The placeholder values for one campaign (every name is documented in docs/campaigns.md).
-std::map<std::string, std::string> template_variables(const CampaignSpec& spec,
-                                                      const std::vector<Point>& points,
+std::map<std::string, std::string> template_variables(const CampaignSpec& spec, const std::vector<Point>& points,
                                                       EmitKind kind, const std::string& out_dir,
-                                                      const std::string& jamflow_executable,
-                                                      int ranks_per_job);
+                                                      const std::string& jamflow_executable, int ranks_per_job);
 
 /// Writes out_dir/points.txt, out_dir/<script> (mode 0755) and out_dir/<folder>/scene.toml
 /// for every point (its resolved scene). Returns the script path. Throws CampaignError.
 std::string emit_job(const CampaignSpec& spec, const std::vector<Point>& points,
-                     const std::vector<config::Scene>& scenes, EmitKind kind,
-                     const std::string& out_dir, const std::string& jamflow_executable,
-                     int ranks_per_job, const std::string& templates_dir);
+                     const std::vector<config::Scene>& scenes, EmitKind kind, const std::string& out_dir,
+                     const std::string& jamflow_executable, int ranks_per_job, const std::string& templates_dir);
 
 }  // namespace jamflow::campaign

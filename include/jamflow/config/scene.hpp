@@ -49,123 +49,121 @@ std::string to_string(Balance v);
 /// Scene is NOT valid on its own (stress control needs shear.stress).
 struct Scene {
   struct Particles {
-    int count = 500;                 ///< N
-    double volume_fraction = 0.56;   ///< phi
-    double size_ratio = 1.4;         ///< large radius / small radius
-    double small_volume_share = 0.5; ///< phi_small / phi (0.5: equal volume fractions)
-    std::uint64_t seed = 1;          ///< random seed for generated configurations
-    std::string configuration;       ///< "" = generate; otherwise an absolute, normalised path
-    auto tie() const {
-      return std::tie(count, volume_fraction, size_ratio, small_volume_share, seed, configuration);
-    }
+    int count = 500;                  ///< N
+    double volume_fraction = 0.56;    ///< phi
+    double size_ratio = 1.4;          ///< large radius / small radius
+    double small_volume_share = 0.5;  ///< phi_small / phi (0.5: equal volume fractions)
+    std::uint64_t seed = 1;           ///< random seed for generated configurations
+    std::string configuration;        ///< "" = generate; otherwise an absolute, normalised path
+    auto tie() const { return std::tie(count, volume_fraction, size_ratio, small_volume_share, seed, configuration); }
   };
   struct Contact {
-    double friction = 1.0;           ///< mu
+    double friction = 1.0;  ///< mu
     ContactStiffness stiffness = ContactStiffness::adaptive;
-    double kn = 1e4;                 ///< F0/a: fixed value, or the starting value (adaptive)
-    double kn_per_stress = 1000.0;   ///< (F0/a)/sigma0, used when stiffness = stress
-    double kt_ratio = 0.5;           ///< kt/kn
-    double overlap_target = 0.03;    ///< a, target largest overlap (adaptive)
-    double relaxation_time = 1e-3;   ///< tau_n, normal dashpot time
-    int adapt_steps = 1000;          ///< adaptive: also adapt after this many steps without a row
+    double kn = 1e4;                ///< F0/a: fixed value, or the starting value (adaptive)
+    double kn_per_stress = 1000.0;  ///< (F0/a)/sigma0, used when stiffness = stress
+    double kt_ratio = 0.5;          ///< kt/kn
+    double overlap_target = 0.03;   ///< a, target largest overlap (adaptive)
+    double relaxation_time = 1e-3;  ///< tau_n, normal dashpot time
+    int adapt_steps = 1000;         ///< adaptive: also adapt after this many steps without a row
     auto tie() const {
-      return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target,
-                      relaxation_time, adapt_steps);
+      return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target, relaxation_time, adapt_steps);
     }
   };
   struct Repulsion {
-    double debye_length = 0.02;      ///< lambda / a
+    double debye_length = 0.02;  ///< lambda / a
     bool enabled = true;
     auto tie() const { return std::tie(debye_length, enabled); }
   };
   struct Attraction {
-    double contact_force = 0.0;      ///< F_A / F0
-    double smoothing = 0.1;          ///< H / abar
-    double cutoff = 1.0;             ///< surface-gap cut-off / abar
+    double contact_force = 0.0;  ///< F_A / F0
+    double smoothing = 0.1;      ///< H / abar
+    double cutoff = 1.0;         ///< surface-gap cut-off / abar
     auto tie() const { return std::tie(contact_force, smoothing, cutoff); }
   };
   struct Lubrication {
     LubricationModel model = LubricationModel::tangential;
-    double regularisation = 1e-3;    ///< delta
-    double max_gap = 0.5;            ///< reduced-gap cut-off
-    double drag = 1.0;               ///< one-body Stokes drag coefficient
+    double regularisation = 1e-3;  ///< delta
+    double max_gap = 0.5;          ///< reduced-gap cut-off
+    double drag = 1.0;             ///< one-body Stokes drag coefficient
     RotationalStresslet rotational_stresslet = RotationalStresslet::jeffrey;
     auto tie() const { return std::tie(model, regularisation, max_gap, drag, rotational_stresslet); }
   };
   struct Shear {
     ShearControl control = ShearControl::stress;
-    std::optional<double> stress;    ///< sigma / sigma0 (required for stress control)
-    std::optional<double> rate;      ///< in F0/(6 pi eta0 a^2) (required for rate control)
-    double strain = 1.0;             ///< total strain to run
+    std::optional<double> stress;  ///< sigma / sigma0 (required for stress control)
+    std::optional<double> rate;    ///< in F0/(6 pi eta0 a^2) (required for rate control)
+    double strain = 1.0;           ///< total strain to run
     auto tie() const { return std::tie(control, stress, rate, strain); }
   };
   struct Integrator {
     IntegratorMethod method = IntegratorMethod::heun;
-    double disp_max = 1e-3;          ///< a, largest displacement per step (adaptive dt)
-    double error_tol = 1e-4;         ///< a, largest local-error estimate per Heun step; 0 = off (docs/integrator.md)
+    double disp_max = 1e-3;   ///< a, largest displacement per step (adaptive dt)
+    double error_tol = 1e-4;  ///< a, largest local-error estimate per Heun step; 0 = off (docs/integrator.md)
     double initial_dt = 1e-4;
     double max_dt = 1.0;
     bool implicit_contacts = false;  ///< linearly implicit normal springs (docs/integrator.md)
     auto tie() const { return std::tie(method, disp_max, error_tol, initial_dt, max_dt, implicit_contacts); }
   };
   struct Neighbour {
-    double skin = 0.4;               ///< a
-    double matrix_margin = 0.1;      ///< a; zero blocks kept beyond the lubrication range (<= skin)
+    double skin = 0.4;           ///< a
+    double matrix_margin = 0.1;  ///< a; zero blocks kept beyond the lubrication range (<= skin)
     auto tie() const { return std::tie(skin, matrix_margin); }
   };
   struct Decomposition {
-    double repartition_threshold = 1.2;  ///< max/mean load that triggers repartitioning
+    double repartition_threshold = 1.2;    ///< max/mean load that triggers repartitioning
     Balance balance = Balance::particles;  ///< "time": shares by measured speed (not bitwise reproducible)
     int balance_interval = 200;            ///< steps between speed comparisons (balance = "time")
     double balance_threshold = 1.1;        ///< max/mean local-work time that triggers a repartition
     auto tie() const { return std::tie(repartition_threshold, balance, balance_interval, balance_threshold); }
   };
   struct Output {
-    double data_interval = 0.01;         ///< strain between rheology rows
-    double snapshot_interval = 0.5;      ///< strain; 0 = no snapshots
-    double checkpoint_interval = 0.1;    ///< strain; 0 = none by strain
+    double data_interval = 0.01;             ///< strain between rheology rows
+    double snapshot_interval = 0.5;          ///< strain; 0 = no snapshots
+    double checkpoint_interval = 0.1;        ///< strain; 0 = none by strain
     double checkpoint_wall_seconds = 600.0;  ///< wall seconds; 0 = none by wall clock
     auto tie() const {
-      return std::tie(data_interval, snapshot_interval, checkpoint_interval,
-                      checkpoint_wall_seconds);
+      return std::tie(data_interval, snapshot_interval, checkpoint_interval, checkpoint_wall_seconds);
     }
   };
   struct Statistics {
-    double transient = 0.2;          ///< fraction of the strain discarded
-    int blocks = 10;                 ///< blocks for block averaging
-    double target_error = 0.0;       ///< relative error of eta_r that ends a flowing run; 0 = off
-    double min_strain = 1.0;         ///< strain before the target-error stop may end a run
+    double transient = 0.2;     ///< fraction of the strain discarded
+    int blocks = 10;            ///< blocks for block averaging
+    double target_error = 0.0;  ///< relative error of eta_r that ends a flowing run; 0 = off
+    double min_strain = 1.0;    ///< strain before the target-error stop may end a run
     auto tie() const { return std::tie(transient, blocks, target_error, min_strain); }
   };
   struct State {
     double rest_rate_fraction = 0.01;
     double rest_strain = 0.01;
     double rest_time = 50.0;
-    double jam_stress = 10.0;        ///< sigma0
+    double jam_stress = 10.0;  ///< sigma0
     double max_time = 1e9;
-    double saturation_ratio = 0.5;   ///< 0 disables the saturating-strain test
-    double min_rest_time = 50.0;     ///< floor of the arrest window, 6 pi eta0 a^2/F0
+    double saturation_ratio = 0.5;  ///< 0 disables the saturating-strain test
+    double min_rest_time = 50.0;    ///< floor of the arrest window, 6 pi eta0 a^2/F0
     auto tie() const {
       return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time, saturation_ratio,
                       min_rest_time);
     }
   };
   struct Run {
-    double wall_limit = 0.0;         ///< seconds; 0 = none
+    double wall_limit = 0.0;  ///< seconds; 0 = none
     bool quiet = false;
     auto tie() const { return std::tie(wall_limit, quiet); }
   };
   /// Defaults: hydro::SolverOptions, the one set (docs/solver.md, "Defaults"); these equal it
   /// (tests/simulation/test_solver_fallback.cpp, SolverDefaults), since config may not use hydro.
   struct Solver {
-    double ksp_rtol = 1e-4;          ///< docs/integrator.md, "Speed against error"
+    double ksp_rtol = 1e-4;  ///< docs/integrator.md, "Speed against error"
     int ksp_max_it = 10000;
-    int guess_depth = 3;             ///< solutions per slot in the initial-guess projection (docs/solver.md)
-    int pc_lag = 2;                  ///< predictor assemblies per preconditioner factorisation (docs/solver.md)
-    double overlap = 0.0;            ///< a; ghost layer in each rank's preconditioner block (docs/solver.md)
+    int guess_depth = 3;   ///< solutions per slot in the initial-guess projection (docs/solver.md)
+    int pc_lag = 2;        ///< predictor assemblies per preconditioner factorisation (docs/solver.md)
+    double overlap = 0.0;  ///< a; ghost layer in each rank's preconditioner block (docs/solver.md)
     Preconditioner preconditioner = Preconditioner::pbjacobi;  ///< docs/solver.md, "Default solver and why"
-    std::string petsc_options;       ///< passed verbatim to PETSc (see petsc_options())
-    auto tie() const { return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, overlap, preconditioner, petsc_options); }
+    std::string petsc_options;                                 ///< passed verbatim to PETSc (see petsc_options())
+    auto tie() const {
+      return std::tie(ksp_rtol, ksp_max_it, guess_depth, pc_lag, overlap, preconditioner, petsc_options);
+    }
   };
 
   Particles particles;
@@ -184,14 +182,14 @@ struct Scene {
   Solver solver;
 
   auto tie() const {
-    return std::tie(particles, contact, repulsion, attraction, lubrication, shear, integrator,
-                    neighbour, decomposition, output, statistics, state, run, solver);
+    return std::tie(particles, contact, repulsion, attraction, lubrication, shear, integrator, neighbour, decomposition,
+                    output, statistics, state, run, solver);
   }
 };
 
 // Equality, field by field (used by the round-trip test and by restart checks).
-#define JAMFLOW_CONFIG_EQ(T)                                                            \
-  inline bool operator==(const T& a, const T& b) { return a.tie() == b.tie(); }        \
+#define JAMFLOW_CONFIG_EQ(T)                                                    \
+  inline bool operator==(const T& a, const T& b) { return a.tie() == b.tie(); } \
   inline bool operator!=(const T& a, const T& b) { return !(a == b); }
 JAMFLOW_CONFIG_EQ(Scene::Particles)
 JAMFLOW_CONFIG_EQ(Scene::Contact)
@@ -227,8 +225,7 @@ class SceneError : public InputError {
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
 /// As load_scene, from TOML text; relative paths are resolved against base_dir.
-Scene scene_from_string(const std::string& toml_text,
-                        const std::vector<std::string>& overrides = {},
+Scene scene_from_string(const std::string& toml_text, const std::vector<std::string>& overrides = {},
                         const std::string& base_dir = ".");
 
 /// The scene as TOML text, every key written; load_scene of it gives an equal Scene.

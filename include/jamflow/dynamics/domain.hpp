@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "jamflow/pairs/contact_book.hpp"
 #include "jamflow/neighbour/pair_list.hpp"
+#include "jamflow/pairs/contact_book.hpp"
 #include "jamflow/parallel/decomposition.hpp"
 #include "jamflow/parallel/halo.hpp"
 
@@ -21,9 +21,9 @@ enum class Repartition { on_imbalance, always, never };
 
 struct RebuildReport {
   bool repartitioned = false;
-  double imbalance = 1.0;      ///< max over ranks of owned / target particles after the rebuild
-  std::size_t ghosts = 0;      ///< ghosts on this rank
-  std::size_t pairs = 0;       ///< pairs in this rank's list
+  double imbalance = 1.0;  ///< max over ranks of owned / target particles after the rebuild
+  std::size_t ghosts = 0;  ///< ghosts on this rank
+  std::size_t pairs = 0;   ///< pairs in this rank's list
   double seconds_neighbour = 0.0, seconds_halo = 0.0;
 };
 
@@ -49,7 +49,9 @@ class Domain {
   /// Forward owned state (positions, velocities) to the ghosts.
   void forward_state(ParticleStore& store) const { halo_.forward_state(store); }
   template <class T>
-  void forward(std::vector<T>& v) const { halo_.forward(v); }
+  void forward(std::vector<T>& v) const {
+    halo_.forward(v);
+  }
 
   /// Whether the pair list may have become incomplete (collective).
   bool needs_rebuild() const;

@@ -50,8 +50,8 @@ struct StepSettings {
 
 /// Instantaneous observables of a configuration, reduced over ranks.
 struct Observables {
-  double max_overlap = 0.0;       ///< a, largest a_i + a_j - r over contacts
-  double min_gap = 0.0;           ///< smallest reduced gap over listed pairs
+  double max_overlap = 0.0;            ///< a, largest a_i + a_j - r over contacts
+  double min_gap = 0.0;                ///< smallest reduced gap over listed pairs
   double contacts_per_particle = 0.0;  ///< 2 N_c / N
   double frictional_fraction = 0.0;    ///< frictional contacts / (contacts + pairs closer than 2 lambda)
 };
@@ -69,14 +69,13 @@ struct StepReport {
   double shear_stress_start = 0.0;  ///< sigma_xy of the start configuration
   bool rebuilt = false;
   double max_overlap = 0.0;  ///< a, largest overlap after the step (global)
-  double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0, seconds_pairs = 0.0,
-         seconds_rebuild = 0.0;
+  double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0, seconds_pairs = 0.0, seconds_rebuild = 0.0;
   double seconds_halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
   double seconds_neighbour = 0.0;  ///< neighbour search of the rebuilds (part of seconds_rebuild)
   /// This rank's work without communication (pair states, matrix blocks, forces).
   double seconds_local = 0.0;
-  bool rebalanced = false;  ///< the step ended with a repartition by measured speed
-  bool restructured = false;  ///< the step ended with a new matrix structure (same list)
+  bool rebalanced = false;              ///< the step ended with a repartition by measured speed
+  bool restructured = false;            ///< the step ended with a new matrix structure (same list)
   StepLimit limit = StepLimit::max_dt;  ///< the rule that set this step's dt
   bool clipped = false;                 ///< dt shortened to hit an output point
 };
@@ -147,7 +146,7 @@ class Integrator {
   };
   /// Where a stage (predictor or corrector) moved the configuration.
   struct StageMove {
-    std::vector<Vec3> displacement;       ///< owned particles, affine part included
+    std::vector<Vec3> displacement;  ///< owned particles, affine part included
     double d_strain = 0.0;
     std::vector<pairs::PairState> pairs;  ///< at the moved configuration (no implicit share)
   };
@@ -174,8 +173,7 @@ class Integrator {
   /// 10. Error estimate: the cap of the next step's dt (off when error_tol is 0).
   void control_error(SimulationState& state, const Motion& m0, const Motion& m1, const StepSize& size) const;
   /// Time, step count, displacement trackers and the overlap check of the step taken.
-  void account_step(SimulationState& state, const StepStart& start, const StageMove& taken, double dt,
-                    StepReport& rep);
+  void account_step(SimulationState& state, const StepStart& start, const StageMove& taken, double dt, StepReport& rep);
   /// 11. Rebuild (or repartition) if due, else restructure if due; keep the final pair states.
   void end_step(SimulationState& state, StageMove&& taken, StepReport& rep);
   /// New positions of the owned particles: x0 + displacement, wrapped; strain; then the ghosts.
@@ -185,7 +183,7 @@ class Integrator {
                                             const std::vector<Vec3>& surface_velocity, double dt,
                                             StepReport& rep) const;
   neighbour::DisplacementTracker structure_tracker_;  ///< motion since the matrix structure was drawn
-  double structure_range_ = 0.0;  ///< largest lubrication range (global)
+  double structure_range_ = 0.0;                      ///< largest lubrication range (global)
 
   double matrix_margin() const;
   /// Matrix pairs for the current configuration and list; the structure handed to the solver.
@@ -199,7 +197,7 @@ class Integrator {
   std::vector<pairs::PairState> pair_states(const SimulationState& state) const;
   double check_overlaps(const std::vector<pairs::PairState>& p) const;
   StepSize choose_dt(const SimulationState& state, const Motion& m, const std::vector<pairs::PairState>& p,
-                   const std::vector<Vec3>& v_surface, double max_d_strain) const;
+                     const std::vector<Vec3>& v_surface, double max_d_strain) const;
   /// Collective: the embedded error estimate of a Heun step (a).
   double local_error(const SimulationState& state, const Motion& m0, const Motion& m1, double dt) const;
 };

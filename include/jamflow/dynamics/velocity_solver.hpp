@@ -19,8 +19,8 @@
 #include "jamflow/hydro/block_matrix.hpp"
 #include "jamflow/hydro/mobility_solver.hpp"
 #include "jamflow/hydro/solver_options.hpp"
-#include "jamflow/parallel/failure_agreement.hpp"
 #include "jamflow/pairs/pair_state.hpp"
+#include "jamflow/parallel/failure_agreement.hpp"
 #include "jamflow/stress/stress.hpp"
 
 namespace jamflow::dynamics {

@@ -11,9 +11,24 @@ struct Vec3 {
 
   constexpr double& operator[](int k) { return k == 0 ? x : (k == 1 ? y : z); }
   constexpr double operator[](int k) const { return k == 0 ? x : (k == 1 ? y : z); }
-  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
-  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
-  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr Vec3& operator+=(const Vec3& o) {
+    x += o.x;
+    y += o.y;
+    z += o.z;
+    return *this;
+  }
+  constexpr Vec3& operator-=(const Vec3& o) {
+    x -= o.x;
+    y -= o.y;
+    z -= o.z;
+    return *this;
+  }
+  constexpr Vec3& operator*=(double s) {
+    x *= s;
+    y *= s;
+    z *= s;
+    return *this;
+  }
 };
 
 constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
@@ -34,11 +49,21 @@ struct SymTensor {
   double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
 
   constexpr SymTensor& operator+=(const SymTensor& o) {
-    xx += o.xx; xy += o.xy; xz += o.xz; yy += o.yy; yz += o.yz; zz += o.zz;
+    xx += o.xx;
+    xy += o.xy;
+    xz += o.xz;
+    yy += o.yy;
+    yz += o.yz;
+    zz += o.zz;
     return *this;
   }
   constexpr SymTensor& operator*=(double s) {
-    xx *= s; xy *= s; xz *= s; yy *= s; yz *= s; zz *= s;
+    xx *= s;
+    xy *= s;
+    xz *= s;
+    yy *= s;
+    yz *= s;
+    zz *= s;
     return *this;
   }
   constexpr double trace() const { return xx + yy + zz; }

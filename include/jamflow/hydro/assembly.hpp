@@ -12,8 +12,7 @@ namespace jamflow::hydro {
 
 /// Block sparsity pattern for the owned rows: the diagonal plus every pair marked
 /// `in_matrix` (fixed between list rebuilds, so the PETSc structure is reused).
-std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& store,
-                                                   const std::vector<neighbour::Pair>& list,
+std::vector<std::vector<PetscInt>> block_structure(const ParticleStore& store, const std::vector<neighbour::Pair>& list,
                                                    const std::vector<char>& in_matrix,
                                                    const std::vector<std::int64_t>& block_index);
 
@@ -33,7 +32,7 @@ class ResistanceAssembler {
 
  private:
   static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
-  std::vector<std::size_t> diag_;            ///< slot of (i, i) for owned i
+  std::vector<std::size_t> diag_;                                   ///< slot of (i, i) for owned i
   std::vector<std::size_t> slot_ii_, slot_ij_, slot_ji_, slot_jj_;  ///< per pair; kNone if not owned
   std::vector<double> values_;
 };

@@ -23,7 +23,7 @@ struct MatrixTriplets {
 std::pair<double, double> eigenvalue_estimates(const BlockMatrix& m);
 /// MatIsTranspose on an AIJ copy (MatIsSymmetric would only return the MAT_SYMMETRIC flag).
 bool is_symmetric(const BlockMatrix& m, double tol);
-MatrixTriplets gather_triplets(const BlockMatrix& m, int root = 0);  ///< stored entries, sorted by (row, col)
+MatrixTriplets gather_triplets(const BlockMatrix& m, int root = 0);    ///< stored entries, sorted by (row, col)
 std::vector<double> gather_dense(const BlockMatrix& m, int root = 0);  ///< row-major size x size on root, else empty
 
 }  // namespace jamflow::hydro

@@ -86,11 +86,11 @@ class MobilitySolver {
   PreconditionerPolicy policy_;
   SolutionHistory history_;
   KSP ksp_ = nullptr;
-  Vec rhs_ = nullptr;  ///< work vector for the right-hand side
-  Vec x_ = nullptr;    ///< work vector for the solution
-  Mat shifted_ = nullptr;  ///< R + 0.05 diag(R) while the policy is at PcStage::shifted
-  std::vector<PetscInt> overlap_;  ///< sorted, unique off-rank blocks of this rank's ASM block
-  bool any_overlap_ = false;       ///< some rank has overlap blocks: the block_icc PC is ASM
+  Vec rhs_ = nullptr;               ///< work vector for the right-hand side
+  Vec x_ = nullptr;                 ///< work vector for the solution
+  Mat shifted_ = nullptr;           ///< R + 0.05 diag(R) while the policy is at PcStage::shifted
+  std::vector<PetscInt> overlap_;   ///< sorted, unique off-rank blocks of this rank's ASM block
+  bool any_overlap_ = false;        ///< some rank has overlap blocks: the block_icc PC is ASM
   bool sub_pc_configured_ = false;  ///< default ICC(0) sub-PC applied to the current KSP
   long seen_assemblies_ = 0;        ///< the matrix assembly the KSP's operator reflects
 };

@@ -39,7 +39,9 @@ class ResistanceSystem {
     matrix_.assemble_all(values);
     solver_.matrix_assembled();
   }
-  SolveStats solve(const double* rhs_local, double* x_local, int slot) { return solver_.solve(rhs_local, x_local, slot); }
+  SolveStats solve(const double* rhs_local, double* x_local, int slot) {
+    return solver_.solve(rhs_local, x_local, slot);
+  }
   std::vector<SolveStats> solve_many(const std::vector<const double*>& rhs_local, const std::vector<double*>& x_local,
                                      const std::vector<int>& slots,
                                      MultiRhsMethod method = MultiRhsMethod::kSequentialSolves) {

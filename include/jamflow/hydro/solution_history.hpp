@@ -30,8 +30,8 @@ class SolutionHistory {
 
   void set_depth(int depth);  // >= 1; clears the history
   int depth() const { return depth_; }
-  void clear();                        // the numbering changed: old solutions mean nothing
-  void clear_noexcept() noexcept;      // for destructors
+  void clear();                                 // the numbering changed: old solutions mean nothing
+  void clear_noexcept() noexcept;               // for destructors
   void matrix_changed() { ++matrix_version_; }  // stored products R x_i are stale
 
   // Writes the guess for slot `slot` into x (collective). Returns false, with x zeroed, when

@@ -15,7 +15,7 @@ enum class PreconditionerKind {
 const char* to_string(PreconditionerKind kind);
 
 struct SolverOptions {
-  double rtol = 1e-4;         ///< CG stops at this unpreconditioned residual relative to ||b||
+  double rtol = 1e-4;          ///< CG stops at this unpreconditioned residual relative to ||b||
   int max_iterations = 10000;  ///< a solve that needs more fails (SolverError)
   int guess_depth = 3;         ///< recent solutions per slot in the initial-guess projection
   int pc_lag = 2;              ///< predictor assemblies served by one preconditioner setup

@@ -56,8 +56,8 @@ inline Vec3 project_onto_tangent_plane(const Vec3& v, const Vec3& n) { return v 
 
 /// Relative velocity of j's contact point with respect to i's (docs/method.md section 3.2):
 /// dv - (a_i Omega_i + a_j Omega_j) x n, with dv = U_j - U_i (+ z_off dV_LE), all TOTAL velocities.
-inline Vec3 relative_surface_velocity(const Vec3& dv, const Vec3& omega_i, const Vec3& omega_j, double ai,
-                                      double aj, const Vec3& n) {
+inline Vec3 relative_surface_velocity(const Vec3& dv, const Vec3& omega_i, const Vec3& omega_j, double ai, double aj,
+                                      const Vec3& n) {
   return dv - cross(ai * omega_i + aj * omega_j, n);
 }
 
@@ -83,9 +83,9 @@ void apply_coulomb_law(ContactHistory& history, double normal_force, double ai, 
 /// One full tangential update: integrate with n_old, project onto the plane of n_new (not rotated,
 /// the length can shrink; docs/method.md section 3.2), then apply the Coulomb law with the normal spring force at the
 /// new reduced gap h_new.
-ContactHistory advance_contact(const ContactHistory& previous, const Vec3& dv, const Vec3& omega_i,
-                               const Vec3& omega_j, double ai, double aj, const Vec3& n_old, const Vec3& n_new,
-                               double h_new, double dt, const ContactParams& p);
+ContactHistory advance_contact(const ContactHistory& previous, const Vec3& dv, const Vec3& omega_i, const Vec3& omega_j,
+                               double ai, double aj, const Vec3& n_old, const Vec3& n_new, double h_new, double dt,
+                               const ContactParams& p);
 
 /// Spring force and torque on i and j (docs/method.md section 3.2): F_i = -F_n n + kt_hat xi_t, F_j = -F_i,
 /// t = n x (kt_hat xi_t), T_i = a_i t, T_j = a_j t (same sign for both).

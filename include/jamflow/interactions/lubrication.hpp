@@ -105,7 +105,8 @@ namespace detail {
 // A^{ab} = XA P + YA Q  (docs/method.md section 2.3), written into the force/velocity quadrant.
 inline void put_translation(Block6& m, double xa, double ya, const Vec3& n) {
   for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l) m[k * 6 + l] = (k == l ? ya : 0.0) + (xa - ya) * (n[k] * n[l]);  // bracketed: bitwise symmetric
+    for (int l = 0; l < 3; ++l)
+      m[k * 6 + l] = (k == l ? ya : 0.0) + (xa - ya) * (n[k] * n[l]);  // bracketed: bitwise symmetric
 }
 
 // C^{ab} = YC Q (docs/method.md section 2.3), torque/rotation quadrant.
@@ -131,8 +132,8 @@ inline void put_coupling(Block6& m, double yb_torque, double yb_force_transposed
     }
 }
 
-inline void fill_block(Block6& m, double xa, double ya, double yb_torque, double yb_force_t, double yc,
-                       const Vec3& n, bool with_tangential) {
+inline void fill_block(Block6& m, double xa, double ya, double yb_torque, double yb_force_t, double yc, const Vec3& n,
+                       bool with_tangential) {
   m.fill(0.0);
   put_translation(m, xa, with_tangential ? ya : 0.0, n);
   if (with_tangential) {

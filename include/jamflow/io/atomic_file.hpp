@@ -31,8 +31,7 @@ class AtomicCsvTable {
   /// (else jamflow::InputError naming the file and line). If the file does not exist,
   /// starts empty. Rows whose first column exceeds `keep_up_to_first_column` (e.g. strain
   /// beyond the checkpoint) are dropped.
-  static AtomicCsvTable resume(std::string path, std::vector<std::string> header,
-                               double keep_up_to_first_column);
+  static AtomicCsvTable resume(std::string path, std::vector<std::string> header, double keep_up_to_first_column);
 
   /// Appends one row of numbers (written with format_double_exact) and rewrites the file.
   /// Throws std::invalid_argument if values.size() != header size.

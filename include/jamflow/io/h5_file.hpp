@@ -43,25 +43,21 @@ class H5Writer {
   H5Writer& operator=(const H5Writer&) = delete;
 
   /// Dataset (N x ncols), row = global id. values holds gids.size() rows of ncols entries.
-  void write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids,
-                         const double* values, int ncols);
-  void write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids,
-                         const std::int64_t* values, int ncols);
+  void write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids, const double* values,
+                         int ncols);
+  void write_rows_by_gid(const std::string& name, const std::vector<std::int64_t>& gids, const std::int64_t* values,
+                         int ncols);
   /// Dataset (sum of rows x ncols) of the ranks' rows in rank order; values has
   /// n_local_rows * ncols entries. Writes attribute "rows_per_rank" on the dataset.
-  void write_concat(const std::string& name, const double* values, std::size_t n_local_rows,
-                    int ncols);
-  void write_concat(const std::string& name, const std::int64_t* values,
-                    std::size_t n_local_rows, int ncols);
-  void write_concat(const std::string& name, const std::int32_t* values,
-                    std::size_t n_local_rows, int ncols);
+  void write_concat(const std::string& name, const double* values, std::size_t n_local_rows, int ncols);
+  void write_concat(const std::string& name, const std::int64_t* values, std::size_t n_local_rows, int ncols);
+  void write_concat(const std::string& name, const std::int32_t* values, std::size_t n_local_rows, int ncols);
 
   /// Scalar attribute on the object `object` ("/" = root group; a group is created if
   /// missing). All ranks must pass the same value (checked: std::invalid_argument).
   void attribute(const std::string& name, double value, const std::string& object = "/");
   void attribute(const std::string& name, std::int64_t value, const std::string& object = "/");
-  void attribute(const std::string& name, const std::string& value,
-                 const std::string& object = "/");
+  void attribute(const std::string& name, const std::string& value, const std::string& object = "/");
 
   /// Collective: checks that `bytes` more can be written next to the file (rank 0 allocates
   /// them in a scratch file and deletes it: a full disk, a quota or a file-size limit fails
@@ -78,8 +74,7 @@ class H5Writer {
 
  private:
   template <class T>
-  void rows_by_gid_impl(const std::string& name, const std::vector<std::int64_t>& gids,
-                        const T* values, int ncols);
+  void rows_by_gid_impl(const std::string& name, const std::vector<std::int64_t>& gids, const T* values, int ncols);
   template <class T>
   void concat_impl(const std::string& name, const T* values, std::size_t n_local_rows, int ncols);
   void close_file();
@@ -118,10 +113,8 @@ class H5Reader {
   std::vector<std::int32_t> read_int32(const std::string& name) const;
 
   /// Rows `gids` (in that order) of a by-gid dataset, row-major.
-  std::vector<double> read_rows_double(const std::string& name,
-                                       const std::vector<std::int64_t>& gids) const;
-  std::vector<std::int64_t> read_rows_int64(const std::string& name,
-                                            const std::vector<std::int64_t>& gids) const;
+  std::vector<double> read_rows_double(const std::string& name, const std::vector<std::int64_t>& gids) const;
+  std::vector<std::int64_t> read_rows_int64(const std::string& name, const std::vector<std::int64_t>& gids) const;
   /// This rank's rows of a concatenated dataset written on the same number of ranks
   /// (std::runtime_error if the rank count differs from the writer's).
   std::vector<double> read_own_rows_double(const std::string& name) const;

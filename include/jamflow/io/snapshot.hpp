@@ -53,8 +53,7 @@ struct PairRecords {
   std::vector<Vec3> separation;
 
   std::size_t size() const { return gids.size(); }
-  void push_back(GlobalId lower, GlobalId upper, std::int32_t k, const Vec3& f, double fn,
-                 const Vec3& r) {
+  void push_back(GlobalId lower, GlobalId upper, std::int32_t k, const Vec3& f, double fn, const Vec3& r) {
     gids.push_back({lower, upper});
     kind.push_back(k);
     force.push_back(f);
@@ -96,8 +95,7 @@ SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path);
 
 /// Same, keeping only particles whose gid is in `gids` (in that order) and the pairs whose
 /// two particles both are kept. Unknown gid -> std::runtime_error.
-SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path,
-                           const std::vector<GlobalId>& gids);
+SnapshotFile read_snapshot(MPI_Comm comm, const std::string& path, const std::vector<GlobalId>& gids);
 
 /// Keeps the particles for which keep(file, row) is true (and the pairs among them).
 SnapshotFile select_particles(const SnapshotFile& file,

@@ -31,8 +31,7 @@ std::vector<double> dst_stresses(const FlowModel& model, double phi, const Diagr
 // max over the flowing range of d ln eta / d ln sigma (-inf if nothing flows).
 double max_log_slope(const FlowModel& model, double phi, const DiagramOptions& options);
 // sigma_sj(phi): phi_m(sigma_sj) = phi for phi_J^mu < phi < phi_J^0; NaN otherwise.
-double shear_jamming_stress(const FrictionalModel& frictional, double phi,
-                            const DiagramOptions& options);
+double shear_jamming_stress(const FrictionalModel& frictional, double phi, const DiagramOptions& options);
 
 struct DstLinePoint {
   double phi = 0.0;
@@ -43,11 +42,11 @@ struct DstLinePoint {
 struct StateDiagram {
   double F_A = 0.0;
   double phi_J0 = 0.0, phi_Jmu = 0.0;
-  double phi_y_m = 0.0;       // divergence of sigma_y(phi) (NaN for piecewise-linear laws)
-  double phi_flow_max = 0.0;  // largest phi with a flowing window (sigma_y < sigma_sj)
-  double phi_C = 0.0;         // smallest phi where d rate/d sigma = 0 has a solution
-  std::vector<std::pair<double, double>> yield_line;          // (phi, sigma_y)
-  std::vector<std::pair<double, double>> jamming_line;        // (sigma_hat, phi_m)
+  double phi_y_m = 0.0;                                 // divergence of sigma_y(phi) (NaN for piecewise-linear laws)
+  double phi_flow_max = 0.0;                            // largest phi with a flowing window (sigma_y < sigma_sj)
+  double phi_C = 0.0;                                   // smallest phi where d rate/d sigma = 0 has a solution
+  std::vector<std::pair<double, double>> yield_line;    // (phi, sigma_y)
+  std::vector<std::pair<double, double>> jamming_line;  // (sigma_hat, phi_m)
   std::vector<std::pair<double, double>> shear_jamming_line;  // (phi, sigma_sj)
   std::vector<DstLinePoint> dst_line;
 };

@@ -85,8 +85,7 @@ struct HerschelBulkleyFit {
 };
 
 // f(sigma_hat) fitted to measured frictional fractions (weights 1/err^2 when all err > 0).
-FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat,
-                                          const std::vector<double>& f,
+FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat, const std::vector<double>& f,
                                           const std::vector<double>& f_err, FrictionForm form);
 
 // Frictional part from the non-cohesive (F_A = 0) flowing rows: f first, then phi_J^0,
@@ -101,8 +100,7 @@ FrictionalFit fit_frictional(const std::vector<FlowPoint>& points, FrictionForm 
 struct JammingLimitRows {
   std::vector<FlowPoint> frictionless, frictional;
 };
-JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points,
-                                           double limit_stress_ratio);
+JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points, double limit_stress_ratio);
 
 // Weighted straight line eta_r^-1/2 against phi through `rows` (weights from eta_r_err when all
 // are > 0); `name` names the limit in messages. Needs >= 2 distinct phi and a falling line.
@@ -164,7 +162,6 @@ FitReport fit_table(const std::vector<FlowPoint>& points, const FitOptions& opti
 
 // sigma_y(phi), K(phi) from the HB fits at F_A (within 1e-9) with the frictional part.
 // Divergence form needs >= 4 fitted phi; with fewer the piecewise-linear form is used.
-AttractionModel build_attraction_model(const FitReport& report, double F_A,
-                                       PhiInterpolation form);
+AttractionModel build_attraction_model(const FitReport& report, double F_A, PhiInterpolation form);
 
 }  // namespace jamflow::model

@@ -76,8 +76,9 @@ std::size_t index_of(const std::vector<std::string>& names, std::string_view nam
 
 /// The generic pair loop: calls visit(kind index, pair, force) for every present force kind
 /// that acts on every pair, pair by pair in list order, kinds in registry order.
-void visit_pair_forces(const ParticleStore& store, const std::vector<PairState>& pairs,
-                       const ContactBook& contacts, const InteractionModel& m,
-                       const std::function<void(std::size_t, const PairState&, const interactions::PairForceTorque&)>& visit);
+void visit_pair_forces(
+    const ParticleStore& store, const std::vector<PairState>& pairs, const ContactBook& contacts,
+    const InteractionModel& m,
+    const std::function<void(std::size_t, const PairState&, const interactions::PairForceTorque&)>& visit);
 
 }  // namespace jamflow::pairs

@@ -18,11 +18,11 @@ struct PairState {
   std::uint32_t i = 0, j = 0;  ///< local indices, gid[i] < gid[j]
   Vec3 r, n;                   ///< r = x_j(image) - x_i, n = r/|r|
   double dist = 0.0;
-  double h = 0.0;              ///< reduced gap 2r/(a_i+a_j) - 2
-  double gap = 0.0;            ///< surface gap r - a_i - a_j
+  double h = 0.0;    ///< reduced gap 2r/(a_i+a_j) - 2
+  double gap = 0.0;  ///< surface gap r - a_i - a_j
   int y_image = 0;
-  bool lubricated = false;     ///< 0 < h < lubrication cut-off
-  bool contact = false;        ///< h <= 0: spring + dashpot
+  bool lubricated = false;                    ///< 0 < h < lubrication cut-off
+  bool contact = false;                       ///< h <= 0: spring + dashpot
   interactions::ResistanceCoefficients coef;  ///< scaled: lubrication or dashpot factors
   interactions::LubricationModel resistance_model = interactions::LubricationModel::none;
 
@@ -48,8 +48,8 @@ struct PairState {
 /// block in the resistance matrix (set at list build); an active pair outside it is a bug
 /// of the rebuild criterion and throws.
 std::vector<PairState> evaluate_pairs(const LeesEdwards& le, const ParticleStore& store,
-                                      const std::vector<neighbour::Pair>& list,
-                                      const std::vector<char>& in_matrix, const InteractionModel& model);
+                                      const std::vector<neighbour::Pair>& list, const std::vector<char>& in_matrix,
+                                      const InteractionModel& model);
 
 /// Linearly implicit normal contact springs (docs/integrator.md, "Implicit contact springs"):
 /// the normal dashpot of every contact gains the spring's stiffness times theta, so that a
@@ -60,8 +60,7 @@ void add_implicit_spring_share(std::vector<PairState>& pairs, const InteractionM
 /// Pairs of the list that can become lubricated or touch before the next rebuild:
 /// within the lubrication range plus the skin.
 std::vector<char> matrix_pairs(const LeesEdwards& le, const ParticleStore& store,
-                               const std::vector<neighbour::Pair>& list, const InteractionModel& model,
-                               double skin);
+                               const std::vector<neighbour::Pair>& list, const InteractionModel& model, double skin);
 
 /// Non-hydrodynamic and flow-driven force/torque densities on the owned particles, each
 /// 6 doubles (F, T) per owned particle. `flow` is per unit shear rate.
@@ -81,13 +80,13 @@ struct ForceTerms {
 /// Unit-rate rate-of-strain tensor E_inf and vorticity for our axes (docs/conventions.md).
 SymTensor unit_strain_rate();
 
-ForceTerms evaluate_forces(const ParticleStore& store, const std::vector<PairState>& pairs,
-                           const ContactBook& contacts, const InteractionModel& model);
+ForceTerms evaluate_forces(const ParticleStore& store, const std::vector<PairState>& pairs, const ContactBook& contacts,
+                           const InteractionModel& model);
 
 /// Unit-rate affine motion seen by a pair: (U_inf(x_j image) - U_inf(x_i), Omega_inf).
 struct AffinePair {
-  Vec3 du;      ///< relative affine velocity j - i, rate 1
-  Vec3 omega;   ///< affine angular velocity, rate 1
+  Vec3 du;     ///< relative affine velocity j - i, rate 1
+  Vec3 omega;  ///< affine angular velocity, rate 1
 };
 AffinePair unit_affine(const PairState& p);
 
@@ -100,8 +99,8 @@ Vec3 contact_surface_velocity(const PairState& p, const ParticleStore& store, co
 /// drop broken ones, and advance the stretch of persisting ones from `previous` with the
 /// surface velocity `v_surface[k]` over dt (Heun: the average of predictor and corrector).
 /// n_old[k] is the pair direction at the start of the step.
-void update_contacts(const std::vector<PairState>& now, const ParticleStore& store,
-                     const std::vector<Vec3>& n_old, const std::vector<Vec3>& v_surface, double dt,
-                     const ContactBook& previous, ContactBook& contacts, const InteractionModel& model);
+void update_contacts(const std::vector<PairState>& now, const ParticleStore& store, const std::vector<Vec3>& n_old,
+                     const std::vector<Vec3>& v_surface, double dt, const ContactBook& previous, ContactBook& contacts,
+                     const InteractionModel& model);
 
 }  // namespace jamflow::pairs

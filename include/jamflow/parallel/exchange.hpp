@@ -26,12 +26,11 @@ std::vector<std::vector<T>> exchange_with_partners(MPI_Comm comm, const std::vec
 
 // ---- implementation ------------------------------------------------------------------
 namespace detail {
-std::vector<std::vector<std::byte>> exchange_bytes(MPI_Comm comm,
-                                                   const std::vector<std::vector<std::byte>>& out,
+std::vector<std::vector<std::byte>> exchange_bytes(MPI_Comm comm, const std::vector<std::vector<std::byte>>& out,
                                                    std::size_t element_size);
-std::vector<std::vector<std::byte>> exchange_bytes_partners(
-    MPI_Comm comm, const std::vector<int>& partners,
-    const std::vector<std::vector<std::byte>>& out, std::size_t element_size);
+std::vector<std::vector<std::byte>> exchange_bytes_partners(MPI_Comm comm, const std::vector<int>& partners,
+                                                            const std::vector<std::vector<std::byte>>& out,
+                                                            std::size_t element_size);
 
 template <class T>
 std::vector<std::vector<std::byte>> to_bytes(const std::vector<std::vector<T>>& v) {
@@ -63,8 +62,7 @@ template <class T>
 std::vector<std::vector<T>> exchange_with_partners(MPI_Comm comm, const std::vector<int>& partners,
                                                    const std::vector<std::vector<T>>& outgoing) {
   static_assert(std::is_trivially_copyable_v<T>);
-  return detail::from_bytes<T>(
-      detail::exchange_bytes_partners(comm, partners, detail::to_bytes(outgoing), sizeof(T)));
+  return detail::from_bytes<T>(detail::exchange_bytes_partners(comm, partners, detail::to_bytes(outgoing), sizeof(T)));
 }
 
 }  // namespace jamflow::parallel

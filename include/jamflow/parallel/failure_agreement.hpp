@@ -34,8 +34,7 @@ const char* to_string(Stage s);
 class AgreedFailure : public std::runtime_error {
  public:
   /// rank: the lowest failing rank, or -1 when every rank failed alike (reduced data).
-  AgreedFailure(int rank, Stage stage, const std::string& why)
-      : std::runtime_error(why), rank_(rank), stage_(stage) {}
+  AgreedFailure(int rank, Stage stage, const std::string& why) : std::runtime_error(why), rank_(rank), stage_(stage) {}
   int rank() const { return rank_; }
   Stage stage() const { return stage_; }
 

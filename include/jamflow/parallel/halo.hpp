@@ -25,8 +25,7 @@ class HaloPlan {
   /// particles, a ghost for every particle of another rank within `halo_width` (in the
   /// periodic y-z plane) of a column this rank owns. Ghost order: by source rank, then
   /// by the source's owned order (deterministic).
-  static HaloPlan build(const ColumnDecomposition& decomposition, ParticleStore& store,
-                        double halo_width);
+  static HaloPlan build(const ColumnDecomposition& decomposition, ParticleStore& store, double halo_width);
 
   /// Fill v[n_owned, n_owned + n_ghost) from the owners' entries. v.size() must be
   /// n_owned + n_ghost. Collective over the partners.
@@ -50,8 +49,8 @@ class HaloPlan {
  private:
   MPI_Comm comm_ = MPI_COMM_NULL;
   std::size_t n_owned_ = 0, n_ghost_ = 0;
-  std::vector<int> partners_;                    ///< ranks we send to or receive from
-  std::vector<std::vector<std::size_t>> send_;   ///< per partner: owned indices to send
+  std::vector<int> partners_;                          ///< ranks we send to or receive from
+  std::vector<std::vector<std::size_t>> send_;         ///< per partner: owned indices to send
   std::vector<std::size_t> recv_offset_, recv_count_;  ///< per partner: ghost slot range
 
   void exchange_bytes(std::vector<std::vector<std::byte>>& out, std::vector<std::byte*>& in_ptr,

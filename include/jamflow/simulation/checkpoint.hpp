@@ -43,10 +43,10 @@ struct Checkpoint {
   int ranks = 1;
   double time = 0.0, kn = 0.0;
   double dt_error_cap = std::numeric_limits<double>::infinity();  ///< SimulationState::dt_error_cap
-  double strain_start = 0.0;                   ///< box strain when the run started
+  double strain_start = 0.0;                                      ///< box strain when the run started
   long long step = 0;
   Clocks clocks;
-  std::vector<double> flow_state;              ///< FlowStateDetector::serialise()
+  std::vector<double> flow_state;  ///< FlowStateDetector::serialise()
 };
 
 /// Collective. Via path + ".tmp" and rename: a failed or interrupted write leaves the previous

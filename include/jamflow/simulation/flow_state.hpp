@@ -8,8 +8,8 @@
 // the imposed stress is at least `jam_stress` and most contacts are frictional (a
 // frictional network carries the load), else `unyielded`. A run whose strain is visibly
 // saturating is arrested sooner: the second half of the window gained at most
-// `saturation_ratio` of the first half (checked from 1.5 windows into the run on), and the geometric extrapolation of that decay
-// leaves less than rest_strain still to come.
+// `saturation_ratio` of the first half (checked from 1.5 windows into the run on), and the geometric extrapolation of
+// that decay leaves less than rest_strain still to come.
 #include <deque>
 #include <optional>
 #include <string>
@@ -52,11 +52,11 @@ class FlowStateDetector {
   double initial_rate_ = 0.0;
   bool have_initial_ = false;
   double last_rate_ = 0.0, last_time_ = 0.0, last_strain_ = 0.0;
-  double first_time_ = 0.0;  ///< time of the first record (start of this run's history)
-  double strain_at(double time) const;   ///< interpolated in the kept history
-  double recent_rate() const;            ///< mean |rate| over the last window/20
-  bool strain_saturating() const;        ///< geometric decay over the last 1.5 windows
-  double window_ = 50.0;  ///< rest_time in time units: rest_time eta0/|sigma|
+  double first_time_ = 0.0;                        ///< time of the first record (start of this run's history)
+  double strain_at(double time) const;             ///< interpolated in the kept history
+  double recent_rate() const;                      ///< mean |rate| over the last window/20
+  bool strain_saturating() const;                  ///< geometric decay over the last 1.5 windows
+  double window_ = 50.0;                           ///< rest_time in time units: rest_time eta0/|sigma|
   std::deque<std::pair<double, double>> samples_;  ///< (time, strain), spaced >= window/20, 1.5 windows
 };
 
