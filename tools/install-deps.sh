@@ -5,7 +5,7 @@ set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 apt-get update
 apt-get install -y --no-install-recommends \
-  g++ make cmake pkg-config git ca-certificates \
+  g++ make cmake pkg-config git ca-certificates clang-format \
   petsc-dev libopenmpi-dev openmpi-bin libhdf5-openmpi-dev libmetis-dev libgtest-dev \
   libopenblas0-serial \
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libfmt-dev libgsl-dev \

@@ -11,3 +11,11 @@ add_test(NAME lint_layering_selftest
          COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_check_layering.py ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/selftest)
 set_tests_properties(lint_layering_selftest PROPERTIES TIMEOUT 60 LABELS "lint;unit")
+# lint_format: every C++ source formatted as .clang-format says (tools/check_format.py); only
+# where clang-format is installed (tools/install-deps.sh installs Debian 12's).
+find_program(JAMFLOW_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(JAMFLOW_CLANG_FORMAT)
+  add_test(NAME lint_format COMMAND ${JAMFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tools/check_format.py
+           --root ${PROJECT_SOURCE_DIR} --clang-format ${JAMFLOW_CLANG_FORMAT})
+  set_tests_properties(lint_format PROPERTIES TIMEOUT 120 LABELS "lint;unit")
+endif()
