@@ -40,19 +40,6 @@
 #include "jamflow/particles/initial_configuration.hpp"
 
 namespace {
-// What this program measured when it was written (block Jacobi + ICC(0), a setup at every
-// assembly, the plain warm start); -pc_type and the other options still override it.
-jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
-  jamflow::hydro::SolverOptions o;
-  o.rtol = rtol;
-  o.guess_depth = 1;
-  o.pc_lag = 1;
-  o.preconditioner = jamflow::hydro::PreconditionerKind::block_icc;
-  return o;
-}
-}  // namespace
-
-namespace {
 
 using jamflow::Configuration;
 using jamflow::LeesEdwards;
@@ -291,7 +278,7 @@ Measurement measure(PreparedCase& c, const Candidate& cand, const std::string& p
                     MPI_Comm comm) {
   Measurement m;
   set_candidate_options(cand, prefix);
-  auto options = block_icc_options(s.rtol);
+  auto options = jamflow::bench::block_icc_options(s.rtol);
   options.max_iterations = static_cast<int>(s.max_it);
   hydro::ResistanceSystem sys(comm, prefix, options);
   const auto n_local = static_cast<PetscInt>(c.store.n_owned);

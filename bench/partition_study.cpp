@@ -45,19 +45,6 @@
 #include "jamflow/particles/lfdem_format.hpp"
 
 namespace {
-// What this program measured when it was written (block Jacobi + ICC(0), a setup at every
-// assembly, the plain warm start); -pc_type and the other options still override it.
-jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
-  jamflow::hydro::SolverOptions o;
-  o.rtol = rtol;
-  o.guess_depth = 1;
-  o.pc_lag = 1;
-  o.preconditioner = jamflow::hydro::PreconditionerKind::block_icc;
-  return o;
-}
-}  // namespace
-
-namespace {
 
 namespace hydro = jamflow::hydro;
 namespace pairs = jamflow::pairs;
@@ -375,7 +362,7 @@ Study prepare(const std::string& path) {
   const auto states = pairs::evaluate_pairs(le, store, domain.pairs(), in_matrix, model);
   pairs::update_contacts(states, store, {}, {}, 0.0, pairs::ContactBook{}, contacts, model);  // overlaps -> contacts
   const auto structure = hydro::block_structure(store, domain.pairs(), in_matrix, domain.block_index());
-  hydro::ResistanceSystem sys(MPI_COMM_WORLD, "study_", block_icc_options());
+  hydro::ResistanceSystem sys(MPI_COMM_WORLD, "study_", jamflow::bench::block_icc_options());
   sys.set_structure(static_cast<PetscInt>(store.n_owned), 0, structure);
   hydro::assemble_resistance(sys, store, states, domain.block_index(), model.drag);
   s.triplets = gather_triplets(sys.blocks());

@@ -13,20 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "support/reference_solver_options.hpp"
 #include "synthetic_system.hpp"
-
-namespace {
-// What this program measured when it was written (block Jacobi + ICC(0), a setup at every
-// assembly, the plain warm start); -pc_type and the other options still override it.
-jamflow::hydro::SolverOptions block_icc_options(double rtol = 1e-8) {
-  jamflow::hydro::SolverOptions o;
-  o.rtol = rtol;
-  o.guess_depth = 1;
-  o.pc_lag = 1;
-  o.preconditioner = jamflow::hydro::PreconditionerKind::block_icc;
-  return o;
-}
-}  // namespace
 
 using jamflow::hydro::MultiRhsMethod;
 using jamflow::hydro::ResistanceSystem;
@@ -163,7 +151,7 @@ int main(int argc, char** argv) {
           pos += prefix.size();
         }
       PetscOptionsInsertString(nullptr, o.c_str());
-      ResistanceSystem rs(PETSC_COMM_WORLD, prefix, block_icc_options());
+      ResistanceSystem rs(PETSC_COMM_WORLD, prefix, jamflow::testing_support::reference_solver_options());
       Timing assembly, solve, wall;
       PetscInt its = 0;
       for (int step = 0; step < reps + 1; ++step) {
@@ -199,7 +187,7 @@ int main(int argc, char** argv) {
           "|\n|---|---|---|---|---|---|\n");
     for (bool warm : {false, true}) {
       for (auto method : {MultiRhsMethod::kSequentialSolves, MultiRhsMethod::kKspMatSolve}) {
-        ResistanceSystem rs(PETSC_COMM_WORLD, "", block_icc_options());
+        ResistanceSystem rs(PETSC_COMM_WORLD, "", jamflow::testing_support::reference_solver_options());
         Timing both, both_cpu;
         PetscInt its0 = 0, its1 = 0;
         for (int step = 0; step < reps + 1; ++step) {
