@@ -5,6 +5,7 @@ paper's figures and verdicts from the collected table.
   tools/reproduction.py run      [--jamflow J] [--parts r1_phi056 r2_phi060 ...]
   tools/reproduction.py harvest  [--jamflow J]
   tools/reproduction.py figures  [--table docs/reproduction/flow_curves.csv] [--out docs/reproduction/figures]
+                                 [--boundaries docs/reproduction]
                                  [--jamflow J] [--campaigns DIR]
   tools/reproduction.py verdicts [--table docs/reproduction/flow_curves.csv] [--out docs/reproduction/verdicts.md]
                                  [--json PATH] [--embed docs/reproduction.md] [--jamflow J] [--campaigns DIR]
@@ -192,7 +193,7 @@ def figures(args):
         with open(os.path.join(fit_out, "refused.txt"), "w") as f:
             f.write(note + "\n")
     ctx = rf.Context(args.table, args.out, rt.Campaign(args.campaigns), args.jamflow, fit_dir, note,
-                     diagram_dir, diagram_message)
+                     diagram_dir, diagram_message, args.boundaries)
     made = [draw(ctx) for draw in rf.ALL] + rf.NOT_DRAWN
     with open(os.path.join(args.out, "captions.md"), "w") as f:
         f.write(rf.captions(made, relative(args.table), note))
@@ -257,6 +258,7 @@ def main():
     f = sub.add_parser("figures", help="the paper's figures from the table (PNG)")
     f.add_argument("--table", default=table)
     f.add_argument("--out", default=os.path.join(DOCS, "figures"))
+    f.add_argument("--boundaries", default=DOCS, help="folder of `jamflow boundary` states boundary_*.json (Fig. 4)")
     v = sub.add_parser("verdicts", help="the claims C1-C12 from the table")
     v.add_argument("--table", default=table)
     v.add_argument("--out", default=os.path.join(DOCS, "verdicts.md"))

@@ -36,7 +36,8 @@ class Figure:
 class Context:
     """Everything the figures read: the table (columns and curves), the campaign, the model fit."""
 
-    def __init__(self, table_path, out, campaign, jamflow, fit_dir, fit_message, diagram_dir, diagram_message):
+    def __init__(self, table_path, out, campaign, jamflow, fit_dir, fit_message, diagram_dir, diagram_message,
+                 boundaries=rt.BOUNDARIES):
         self.table_path, self.out, self.campaign, self.jamflow = table_path, out, campaign, jamflow
         self.table = rt.larger_error(jp.read_csv(table_path, required=plot_flow_curves.REQUIRED))
         if "N" not in self.table:
@@ -45,6 +46,7 @@ class Context:
         self.fit_dir, self.fit_message = fit_dir, fit_message
         self.diagram_dir, self.diagram_message = diagram_dir, diagram_message
         self.fit = jp.read_json(os.path.join(fit_dir, "fit.json")) if fit_dir else None
+        self.boundaries = rt.read_boundaries(boundaries)
 
     def rows(self, phi=None, fa=None, n=None, flowing=True):
         mask = np.ones(len(self.table["phi"]), dtype=bool)
@@ -216,12 +218,45 @@ def fig4(ctx):
     else:
         model = f"model: {ctx.diagram_message}"
         table_state_points(ax, ctx.rows(fa=0.3, n=500, flowing=False))
+    boundary_intervals(ax, ctx, 0.3)
     title(ax, "PRL Fig. 4: flow-state diagram, F_A = 0.3", pending, model)
     legend(ax)
     return Figure(save(fig, ctx, "fig4_state_diagram_FA0.3.png"),
                   "Fig. 4: flow-state diagram in the (phi, sigma_hat) plane at F_A 0.3 (regions and lines from "
-                  "`jamflow diagram` on the table's fit, symbols: the table's points classified by it)",
-                  "F_A 0.3 rows; without a model, the table's points by state", pending, model)
+                  "`jamflow diagram` on the table's fit, symbols: the table's points classified by it; bars: the "
+                  "yield and shear-jamming stresses as intervals, grey from the flow curves' neighbouring points, "
+                  "red located by `jamflow boundary`)",
+                  "F_A 0.3 rows; without a model, the table's points by state; "
+                  f"{len(ctx.boundaries)} boundary file interval(s) from docs/reproduction/boundary_*.json",
+                  pending, model)
+
+
+def boundary_intervals(ax, ctx, fa):
+    """The boundaries at F_A = fa as vertical bars in sigma_hat at their phi: the brackets that the flow curves
+    give (reproduction_table.yield_bracket, jam_bracket; grey) and those `jamflow boundary` located (red),
+    offset a little in phi so that both stay visible."""
+    drawn = set()
+    for curve in ctx.curves.values():
+        if not (rt.close(curve.fa, fa) and curve.n == rt.DEFAULT_N):
+            continue
+        for kind, bracket in (("yield", rt.yield_bracket(curve)), ("jam", rt.jam_bracket(curve))):
+            if bracket:
+                label = "" if "curve" in drawn else "boundary from the flow curve (neighbouring points)"
+                interval_bar(ax, curve.phi - 0.002, bracket, fa, "0.45", label)
+                drawn.add("curve")
+    for b in ctx.boundaries:
+        if rt.close(b.fa, fa) and None not in b.interval:
+            label = "" if "search" in drawn else "jamflow boundary (bisection)"
+            interval_bar(ax, b.phi + 0.002, b.interval, fa, "tab:red", label)
+            drawn.add("search")
+    lo, hi = ax.get_xlim()
+    if hi - lo < 0.2:  # the paper's phi range (0.45-0.635 at F_A 0.3), not one column of points
+        ax.set_xlim(min(lo, 0.44), max(hi, 0.65))
+
+
+def interval_bar(ax, phi, interval, fa, colour, label):
+    lo, hi = (jp.scaled_stress(s, fa) for s in interval)
+    ax.plot([phi, phi], [lo, hi], "-", color=colour, lw=3, alpha=0.8, solid_capstyle="butt", label=label or None)
 
 
 def table_state_points(ax, rows):

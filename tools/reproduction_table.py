@@ -16,6 +16,7 @@
 - The **model fit** is `jamflow fit` on the table (`run_fit`); it fails with one line while the table lacks
   what the fit needs (e.g. F_A = 0 at two phi), and that line is what the figures and verdicts report.
 """
+import json
 import math
 import os
 import subprocess
@@ -28,6 +29,7 @@ import jamflow_plotlib as jp
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CAMPAIGNS = os.path.join(ROOT, "campaigns", "reproduction")
+BOUNDARIES = os.path.join(ROOT, "docs", "reproduction")  # boundary_*.json of `jamflow boundary` runs
 Z = 2.0  # every rule compares at 2 standard errors
 DEFAULT_N = 500
 
@@ -108,6 +110,60 @@ def yield_bracket(curve):
         return None
     below = [p.stress for p in curve.with_state("unyielded") if p.stress < flow[0].stress]
     return (max(below), flow[0].stress) if below else None
+
+
+def jam_bracket(curve):
+    """(highest flowing stress below the lowest shear-jammed one above every flowing point, that jammed
+    stress) or None: the shear-jamming stress read off a flow curve."""
+    flow = curve.flowing()
+    if not flow:
+        return None
+    above = [p.stress for p in curve.with_state("shear_jammed") if p.stress > flow[-1].stress]
+    return (flow[-1].stress, min(above)) if above else None
+
+
+@dataclass
+class Boundary:
+    """A flow-state boundary located by `jamflow boundary` (docs/boundary.md): its boundary.json."""
+    phi: float
+    fa: float
+    kind: str  # yield | jam
+    interval: tuple  # (lo, hi) in sigma/sigma0; hi or lo may be None while unbracketed
+    runs: int
+    seeds: int
+    status: str
+    source: str
+
+
+def scene_value(sets, key, default):
+    """The value of KEY among a boundary.json's `sets` ("key=value"), else default."""
+    for item in sets:
+        k, _, v = item.partition("=")
+        if k.strip() == key:
+            return float(v)
+    return default
+
+
+def read_boundaries(directory):
+    """Every boundary in directory/boundary_*.json (the committed states of `jamflow boundary` runs)."""
+    out = []
+    if not os.path.isdir(directory):
+        return out
+    for name in sorted(os.listdir(directory)):
+        if not (name.startswith("boundary_") and name.endswith(".json")):
+            continue
+        with open(os.path.join(directory, name)) as f:
+            data = json.load(f)
+        sets = data.get("sets", [])
+        phi = scene_value(sets, "particles.volume_fraction", math.nan)
+        fa = scene_value(sets, "attraction.contact_force", math.nan)
+        for kind in ("yield", "jam"):
+            found = data.get(kind)
+            if isinstance(found, dict) and "interval" in found:
+                lo, hi = found["interval"]
+                out.append(Boundary(phi, fa, kind, (lo, hi), int(found.get("runs", 0)), int(found.get("seeds", 0)),
+                                    str(found.get("status", "")), name))
+    return out
 
 
 def log_slope(x1, y1, e1, x2, y2, e2):

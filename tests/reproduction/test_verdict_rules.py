@@ -112,6 +112,20 @@ check(owed["C4"].startswith("r2:") and "r5" in owed["C9"] and "r3" in owed["C11"
 # C1 on the incomplete curve: no DST segment yet is a wait, not a "not"
 check(claims("sparse.csv")[0].c1().checks[0][1] is None, "an absence on an incomplete curve has no verdict")
 
+# --- boundaries for Fig. 4: the flow curves' brackets and the files of `jamflow boundary`
+curve = rt.Curve(0.6, 0.3, rt.DEFAULT_N, [rt.Point(0.01, "unyielded", 1), rt.Point(0.03, "unyielded", 1),
+                                          rt.Point(0.1, "flowing", 1), rt.Point(10.0, "flowing", 1),
+                                          rt.Point(30.0, "shear_jammed", 1), rt.Point(100.0, "shear_jammed", 1)])
+check(rt.yield_bracket(curve) == (0.03, 0.1), f"yield bracket {rt.yield_bracket(curve)} = (0.03, 0.1)")
+check(rt.jam_bracket(curve) == (10.0, 30.0), f"jam bracket {rt.jam_bracket(curve)} = (10, 30)")
+flows_only = rt.Curve(0.56, 0.0, rt.DEFAULT_N, [rt.Point(1.0, "flowing", 1), rt.Point(10.0, "flowing", 1)])
+check(rt.jam_bracket(flows_only) is None and rt.yield_bracket(flows_only) is None, "no arrest: no brackets")
+found = rt.read_boundaries(os.path.join(FIXTURES, "boundaries"))
+check([(b.kind, b.phi, b.fa, b.interval, b.runs, b.seeds) for b in found]
+      == [("yield", 0.58, 0.3, (0.02, 0.03), 6, 2), ("jam", 0.58, 0.3, (12.0, None), 3, 1)],
+      f"boundary files read: {found}")
+check(rt.read_boundaries(os.path.join(FIXTURES, "no-such-folder")) == [], "no boundary folder: none")
+
 # --- the command line: files, JSON, embedding
 os.makedirs(work, exist_ok=True)
 doc = os.path.join(work, "doc.md")
