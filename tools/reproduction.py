@@ -51,7 +51,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PARTS = ["r1_phi056", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]
+PARTS = ["r1_phi056", "r6_seeds", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]  # run order
 RUNS = os.path.join(ROOT, "runs", "reproduction")
 DOCS = os.path.join(ROOT, "docs", "reproduction")
 EXTRA = ["seed", "strain", "steps", "wall_seconds", "cpu_seconds_per_strain", "end_reason", "version",

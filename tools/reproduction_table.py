@@ -32,6 +32,7 @@ CAMPAIGNS = os.path.join(ROOT, "campaigns", "reproduction")
 BOUNDARIES = os.path.join(ROOT, "docs", "reproduction")  # boundary_*.json of `jamflow boundary` runs
 Z = 2.0  # every rule compares at 2 standard errors
 DEFAULT_N = 500
+DEFAULT_SEED = 1  # particles.seed's default (docs/scene-keys.md)
 
 
 def close(a, b, rel=1e-4):
@@ -271,15 +272,26 @@ class Campaign:
                 if (phi is None or close(e[1], phi)) and (fa is None or close(e[2], fa)) and (n is None or e[3] == n)]
 
     def missing(self, all_curves, phi=None, fa=None, n=None):
-        """{(part, phi, F_A, N): (present, expected)} for the curves not yet complete."""
+        """{(part, phi, F_A, N): (present, expected)} for the curves not yet complete.
+
+        The curves combine the seeds of a stress into one point (`combine`), so a planned point counts as
+        present when that point has at least as many seeds as the parts plan at its stress up to and
+        including this seed: with seed 1 in r1 and seed 2 in r6, r6's point is present from 2 seeds on."""
         out = {}
-        for part, p, f, nn, stress in self._matching(phi, fa, n):
+        for part, p, f, nn, stress, seed in self._matching(phi, fa, n):
             key = (part, p, f, nn)
             have, want = out.get(key, (0, 0))
             curve = find(all_curves, p, f, nn)
-            present = curve is not None and any(close(q.stress, stress) for q in curve.points)
+            point = next((q for q in curve.points if close(q.stress, stress)), None) if curve else None
+            present = point is not None and point.seeds >= self.seed_rank(p, f, nn, stress, seed)
             out[key] = (have + present, want + 1)
         return {k: v for k, v in out.items() if v[0] < v[1]}
+
+    def seed_rank(self, phi, fa, n, stress, seed):
+        """1 + the number of distinct smaller seeds that any part plans at this point."""
+        seeds = {e[5] for e in self.expected
+                 if close(e[1], phi) and close(e[2], fa) and e[3] == n and close(e[4], stress)}
+        return 1 + sum(1 for s in seeds if s < seed)
 
     def complete(self, all_curves, phi, fa, n=DEFAULT_N):
         """True when every point the campaign plans for this curve is in the table (or it plans none)."""
@@ -299,17 +311,18 @@ class Campaign:
 
 
 def part_points(path):
-    """(part, phi, F_A, N, stress) of every point of one campaign file (its sweep is a full product)."""
+    """(part, phi, F_A, N, stress, seed) of every point of one campaign file (its sweep is a full product)."""
     with open(path, "rb") as handle:
         spec = tomllib.load(handle)
     part = spec["campaign"]["name"].split("_")[0]
     values = {k: v for k, v in spec.get("fixed", {}).items()}
     values.update(spec.get("sweep", {}))
-    count = values.get("particles.count", [base_count(path, spec)])
+    count = values.get("particles.count", [base_value(path, spec, "count", DEFAULT_N)])
+    seeds = values.get("particles.seed", [base_value(path, spec, "seed", DEFAULT_SEED)])
     axes = [as_list(values.get(k, [d])) for k, d in
             (("particles.volume_fraction", math.nan), ("attraction.contact_force", 0.0), ("shear.stress", math.nan))]
-    return [(part, float(p), float(f), int(n), float(s))
-            for p in axes[0] for f in axes[1] for n in as_list(count) for s in axes[2]]
+    return [(part, float(p), float(f), int(n), float(s), int(seed))
+            for p in axes[0] for f in axes[1] for n in as_list(count) for seed in as_list(seeds) for s in axes[2]]
 
 
 def as_list(value):
@@ -318,15 +331,16 @@ def as_list(value):
     return value if isinstance(value, list) else [value]
 
 
-def base_count(path, spec):
+def base_value(path, spec, key, default):
+    """particles.KEY of the part's base scene, else `default` (the scene default, docs/scene-keys.md)."""
     base = spec["campaign"].get("base")
     if not base:
-        return DEFAULT_N
+        return default
     try:
         with open(os.path.join(os.path.dirname(path), base), "rb") as handle:
-            return tomllib.load(handle).get("particles", {}).get("count", DEFAULT_N)
+            return tomllib.load(handle).get("particles", {}).get(key, default)
     except OSError:
-        return DEFAULT_N
+        return default
 
 
 def run_jamflow(jamflow, args):

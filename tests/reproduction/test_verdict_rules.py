@@ -126,6 +126,21 @@ check([(b.kind, b.phi, b.fa, b.interval, b.runs, b.seeds) for b in found]
       f"boundary files read: {found}")
 check(rt.read_boundaries(os.path.join(FIXTURES, "no-such-folder")) == [], "no boundary folder: none")
 
+# --- a second seed at a planned stress: present only once the table's point combines two seeds
+seeds_dir = os.path.join(work, "seed_campaigns")
+os.makedirs(seeds_dir, exist_ok=True)
+for name, sweep in (("r1_one.toml", '"shear.stress" = [0.1, 1.0]'),
+                    ("r6_two.toml", '"particles.seed" = [2]\n"shear.stress" = [0.1]')):
+    with open(os.path.join(seeds_dir, name), "w") as f:
+        f.write(f'[campaign]\nname = "{name[:-5]}"\n[sweep]\n"particles.volume_fraction" = [0.56]\n'
+                f'"attraction.contact_force" = [0.3]\n{sweep}\n')
+camp2 = rt.Campaign(seeds_dir)
+one_seed = {(0.56, 0.3, 500): rt.Curve(0.56, 0.3, 500, [rt.Point(0.1, "flowing", 1), rt.Point(1.0, "flowing", 1)])}
+two_seeds = {(0.56, 0.3, 500): rt.Curve(0.56, 0.3, 500, [rt.Point(0.1, "mixed", 2), rt.Point(1.0, "flowing", 1)])}
+check(camp2.missing(one_seed) == {("r6", 0.56, 0.3, 500): (0, 1)},
+      f"seed 2 missing while the point has one seed: {camp2.missing(one_seed)}")
+check(camp2.missing(two_seeds) == {}, f"complete with two seeds: {camp2.missing(two_seeds)}")
+
 # --- the command line: files, JSON, embedding
 os.makedirs(work, exist_ok=True)
 doc = os.path.join(work, "doc.md")
