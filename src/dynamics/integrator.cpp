@@ -168,7 +168,7 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
   const StepStart start = remember_start(st, std::move(p0), m0, theta);
   const StepSize size = step_size(st, start, m0, max_d_strain, rep);  // 6
   StageMove taken = predict(st, start, m0, size.dt, rep);             // 7
-  if (settings_.method == config::IntegratorMethod::heun) {
+  if (settings_.method == StepMethod::heun) {
     const Motion m1 = predicted_velocities(st, taken, theta, drive, rep);  // 8
     taken = correct(st, start, taken, m0, m1, size.dt, rep);               // 9
     control_error(st, m0, m1, size);                                       // 10
@@ -350,7 +350,7 @@ void Integrator::end_step(SimulationState& st, StageMove&& taken, StepReport& re
     rep.restructured = true;
     rep.seconds_rebuild = MPI_Wtime() - tr;
   }
-  if (settings_.method == config::IntegratorMethod::heun) {  // the corrector's states describe the new X
+  if (settings_.method == StepMethod::heun) {  // the corrector's states describe the new X
     cached_pairs_ = std::move(taken.pairs);
     cached_valid_ = true;
     cached_kn_ = model_.contact.kn;

@@ -23,6 +23,7 @@
 #include "jamflow/particles/lfdem_format.hpp"
 #include "jamflow/simulation/checkpoint.hpp"
 #include "jamflow/simulation/flow_state.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/solver_options.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
@@ -79,7 +80,7 @@ class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)
       : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
-        model_(pairs::InteractionModel::from_scene(scene_)), agreement_(comm, "jamflow run") {
+        model_(model_from_scene(scene_)), agreement_(comm, "jamflow run") {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
     model_.forces.insert(model_.forces.end(), opt_.extra_forces.begin(), opt_.extra_forces.end());
@@ -178,14 +179,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   domain_.emplace(comm_, config.box, model_.pair_range(a_max, a_max), scene_.neighbour.skin,
                   scene_.decomposition.repartition_threshold);
   solver_.emplace(comm_, opt_.petsc_prefix, solver_options(scene_.solver));
-  dynamics::StepSettings st;
-  st.method = scene_.integrator.method;
-  st.disp_max = scene_.integrator.disp_max;
-  st.error_tol = scene_.integrator.error_tol;
-  st.max_dt = scene_.integrator.max_dt;
-  st.matrix_margin = scene_.neighbour.matrix_margin;
-  st.implicit_contacts = scene_.integrator.implicit_contacts;
-  integrator_.emplace(*domain_, *solver_, model_, st);
+  integrator_.emplace(*domain_, *solver_, model_, step_settings(scene_));
   integrator_->set_failure_agreement(&agreement_);
   if (scene_.decomposition.balance == config::Balance::time)
     integrator_->enable_time_balance(scene_.decomposition.balance_interval, scene_.decomposition.balance_threshold);

@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <vector>
 
-#include "jamflow/config/scene.hpp"
 #include "jamflow/dynamics/domain.hpp"
 #include "jamflow/dynamics/velocity_solver.hpp"
 #include "jamflow/parallel/balance.hpp"
@@ -30,8 +29,11 @@ struct SimulationState {
   double dt_error_cap = std::numeric_limits<double>::infinity();
 };
 
+/// Explicit Euler, or the predictor-corrector (Heun) step (docs/method.md section 7.1).
+enum class StepMethod { heun, euler };
+
 struct StepSettings {
-  config::IntegratorMethod method = config::IntegratorMethod::heun;
+  StepMethod method = StepMethod::heun;
   double disp_max = 1e-3;
   /// a; > 0: Heun's embedded error estimate (Heun minus Euler displacement) must stay
   /// below this, which keeps the step below the stability limit of stiff contacts.

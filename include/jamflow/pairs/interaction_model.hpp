@@ -1,12 +1,11 @@
 #pragma once
 // Which pair interactions a scene has, with their parameters, in internal units
-// (docs/conventions.md). Built once from the scene; only the contact stiffness changes
-// during a run (stiffness control). What a scene lacks is switched off here, and the
-// pair loop skips it entirely (no attraction kernel at F_A = 0).
+// (docs/conventions.md). Built once from the scene (simulation::model_from_scene); only the
+// contact stiffness changes during a run (stiffness control). What a scene lacks is switched
+// off here, and the pair loop skips it entirely (no attraction kernel at F_A = 0).
 #include <memory>
 #include <vector>
 
-#include "jamflow/config/scene.hpp"
 #include "jamflow/interactions/conservative.hpp"
 #include "jamflow/interactions/contact.hpp"
 #include "jamflow/interactions/lubrication.hpp"
@@ -43,8 +42,6 @@ struct InteractionModel {
   double pair_range(double ai, double aj) const;
   /// Set kn (and kt = kt_ratio kn).
   void set_normal_stiffness(double kn);
-
-  static InteractionModel from_scene(const config::Scene& scene);
 };
 
 }  // namespace jamflow::pairs
