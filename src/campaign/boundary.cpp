@@ -18,6 +18,7 @@
 #include "jamflow/config/scene.hpp"
 #include "jamflow/input_error.hpp"
 #include "jamflow/io/atomic_file.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 
 namespace jamflow::campaign {
 namespace fs = std::filesystem;
@@ -72,7 +73,7 @@ config::Scene probe_scene(const Search& s, const std::string& text, std::vector<
   std::vector<std::string> sets = s.options.sets;
   sets.insert(sets.end(), extra.begin(), extra.end());
   try {
-    return config::scene_from_string(text, sets, fs::path(s.scene_file).parent_path().string());
+    return simulation::scene_from_string(text, sets, fs::path(s.scene_file).parent_path().string());
   } catch (const config::SceneError& e) {
     bad(what + e.what());
   }

@@ -95,7 +95,7 @@ bool make_plots(const CampaignOptions& o, const std::vector<config::Scene>& scen
   std::set<double> phis, attractions;
   for (const auto& s : scenes) {
     phis.insert(s.particles.volume_fraction);
-    attractions.insert(s.attraction.contact_force);
+    attractions.insert(s.declared.at("attraction.contact_force"));
   }
   std::vector<std::vector<std::string>> jobs;
   auto tool = [&](const char* script) { return (tools / script).string(); };

@@ -12,6 +12,8 @@
 
 #include <toml++/toml.h>
 
+#include "jamflow/simulation/model_from_scene.hpp"
+
 namespace jamflow::campaign {
 namespace fs = std::filesystem;
 
@@ -65,7 +67,7 @@ std::size_t axis_rank(const std::string& key) {
 }
 
 bool is_scene_key(const std::string& key) {
-  for (const auto& k : config::scene_keys())
+  for (const auto& k : config::scene_keys(simulation::scene_schema()))
     if (k.section + "." + k.key == key) return true;
   return false;
 }
@@ -340,7 +342,7 @@ std::string alias_for_key(const std::string& key) {
   const auto dot = key.find('.');
   const std::string bare = key.substr(dot + 1);
   int owners = 0;
-  for (const auto& k : config::scene_keys()) owners += k.key == bare ? 1 : 0;
+  for (const auto& k : config::scene_keys(simulation::scene_schema())) owners += k.key == bare ? 1 : 0;
   for (const auto& a : kAliases) owners += bare == a.alias ? 1 : 0;
   return owners <= 1 ? bare : key.substr(0, dot) + "-" + bare;
 }
@@ -491,7 +493,7 @@ std::vector<config::Scene> validate_points(const CampaignSpec& spec, const std::
   scenes.reserve(points.size());
   for (const auto& p : points) {
     try {
-      scenes.push_back(config::scene_from_string(text, point_overrides(spec, p), base_dir));
+      scenes.push_back(simulation::scene_from_string(text, point_overrides(spec, p), base_dir));
     } catch (const config::SceneError& e) {
       throw CampaignError("campaign: point " + p.folder + ": " + e.what());
     }

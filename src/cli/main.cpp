@@ -22,6 +22,7 @@
 #include "jamflow/io/h5_file.hpp"
 #include "jamflow/model/commands.hpp"
 #include "jamflow/simulation/continuation.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 
 #include "jamflow_version.hpp"  // generated at build time (cmake/JamflowVersion.cmake)
@@ -79,7 +80,7 @@ int run_command(const RunArgs& a) {
   o.petsc_prefix = "";
   try {
     if (!a.restart.empty()) {
-      const auto scene = jamflow::config::load_scene(a.restart + "/scene.toml");
+      const auto scene = jamflow::simulation::load_scene(a.restart + "/scene.toml");
       use_petsc_options(scene, a.petsc_args);
       return jamflow::simulation::restart_run(PETSC_COMM_WORLD, a.restart, o);
     }
@@ -94,10 +95,11 @@ int run_command(const RunArgs& a) {
     std::vector<std::string> sets = a.sets;
     if (!a.continue_from.empty()) {
       // The continuation's overrides first, so that the user's --set win.
-      sets = jamflow::simulation::continuation_overrides(a.continue_from, jamflow::config::load_scene(a.scene, a.sets));
+      sets = jamflow::simulation::continuation_overrides(a.continue_from,
+                                                         jamflow::simulation::load_scene(a.scene, a.sets));
       sets.insert(sets.end(), a.sets.begin(), a.sets.end());
     }
-    const auto scene = jamflow::config::load_scene(a.scene, sets);
+    const auto scene = jamflow::simulation::load_scene(a.scene, sets);
     use_petsc_options(scene, a.petsc_args);
     return jamflow::simulation::run_scene(PETSC_COMM_WORLD, scene, o);
   } catch (const jamflow::InputError& e) {

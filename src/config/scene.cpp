@@ -1,6 +1,8 @@
 // Scene files: TOML -> typed Scene, with every key checked at the edge (design/anchors.md,
 // principle 5: "typed configuration at the edge"). The table of fields below is the single
-// place where a key's section, name, type, allowed range and storage are declared; parsing,
+// place where a key's section, name, type, allowed range and storage are declared for config's
+// own sections; the sections a parse is handed (SceneSchema: the force kinds', declared in
+// pairs and passed down by simulation) join the table as fields of Scene::declared. Parsing,
 // to_toml, to_json and scene_keys() are all driven by it.
 #include "jamflow/config/scene.hpp"
 
@@ -352,7 +354,7 @@ class SectionFields {
   template <class Read, class Text, class Json>
   void add(const char* key, const char* type, const std::string& allowed, Read read, Text text, Json json) {
     Field f;
-    f.doc = KeyDescription{section_, key, type, {}, allowed};
+    f.doc = KeyDescription{section_, key, type, {}, allowed, {}};
     f.read = read;
     f.toml_text = text;
     f.json = json;
@@ -393,13 +395,6 @@ std::vector<Field> make_fields() {
       .real("overlap_target", &S::Contact::overlap_target, "(0, 0.2]")
       .real("relaxation_time", &S::Contact::relaxation_time, "> 0")
       .integer("adapt_steps", &S::Contact::adapt_steps, "[1, 1000000000]");
-  section(f, "repulsion", &S::repulsion)
-      .real("debye_length", &S::Repulsion::debye_length, "(0, 1]")
-      .boolean("enabled", &S::Repulsion::enabled);
-  section(f, "attraction", &S::attraction)
-      .real("contact_force", &S::Attraction::contact_force, "[0, 100]")
-      .real("smoothing", &S::Attraction::smoothing, "(0, 10]")
-      .real("cutoff", &S::Attraction::cutoff, "(0, 10]");
   section(f, "lubrication", &S::lubrication)
       .choice("model", &S::Lubrication::model)
       .real("regularisation", &S::Lubrication::regularisation, "(0, 0.1]")
@@ -458,21 +453,67 @@ std::vector<Field> make_fields() {
   return f;
 }
 
-const std::vector<Field>& fields() {
-  static const std::vector<Field> table = make_fields();
-  return table;
+/// A key of a declared section: its value lives in Scene::declared, keyed "section.key".
+Field declared_field(const std::string& section, const DeclaredKey& k) {
+  const std::string name = section + "." + k.key;
+  const bool boolean = k.type == DeclaredKey::Type::boolean;
+  const std::string allowed = boolean ? "true, false" : k.allowed;
+  auto value = [name, d = k.default_value](const Scene& s) {
+    const auto it = s.declared.values.find(name);
+    return it == s.declared.values.end() ? d : it->second;
+  };
+  auto text = [boolean](double v) { return boolean ? std::string(v != 0.0 ? "true" : "false") : format_float(v); };
+  Field f;
+  f.doc = KeyDescription{section, k.key, boolean ? "boolean" : "float", text(k.default_value), allowed, k.meaning};
+  if (boolean) {
+    f.read = [name, allowed](const toml::node& n, Scene& s) {
+      if (!n.is_boolean()) fail(name, "expected a boolean, got " + describe(n), allowed);
+      s.declared.values[name] = n.as_boolean()->get() ? 1.0 : 0.0;
+    };
+  } else {
+    const Range range(allowed);  // std::invalid_argument for a range config cannot read
+    if (!range.contains(k.default_value))
+      throw std::logic_error("scene schema: " + name + ": default " + text(k.default_value) + " is outside " + allowed);
+    f.read = [name, range](const toml::node& n, Scene& s) { s.declared.values[name] = read_float(n, name, range, {}); };
+  }
+  f.toml_text = [value, text](const Scene& s) { return std::optional<std::string>(text(value(s))); };
+  f.json = [value, boolean](const Scene& s) {
+    return boolean ? nlohmann::json(value(s) != 0.0) : nlohmann::json(value(s));
+  };
+  return f;
 }
 
-std::vector<std::string> section_names() {
+/// config's own keys, with the schema's sections after [contact] (docs/scene-keys.md order).
+std::vector<Field> fields(const SceneSchema& schema) {
+  static const std::vector<Field> own = make_fields();
+  std::vector<Field> declared;
+  for (const auto& sec : schema) {
+    for (const auto& f : own)
+      if (f.doc.section == sec.name) throw std::logic_error("scene schema: section [" + sec.name + "] is config's own");
+    for (const auto& k : sec.keys) declared.push_back(declared_field(sec.name, k));
+  }
+  std::vector<Field> out;
+  auto after = own.begin();
+  while (after != own.end() && after->doc.section != "contact") ++after;
+  while (after != own.end() && after->doc.section == "contact") ++after;
+  out.insert(out.end(), own.begin(), after);
+  out.insert(out.end(), declared.begin(), declared.end());
+  out.insert(out.end(), after, own.end());
+  return out;
+}
+
+using Fields = std::vector<Field>;
+
+std::vector<std::string> section_names(const Fields& table) {
   std::vector<std::string> names;
-  for (const auto& f : fields())
+  for (const auto& f : table)
     if (std::find(names.begin(), names.end(), f.doc.section) == names.end()) names.push_back(f.doc.section);
   return names;
 }
 
-std::vector<std::string> keys_of(const std::string& section) {
+std::vector<std::string> keys_of(const Fields& table, const std::string& section) {
   std::vector<std::string> keys;
-  for (const auto& f : fields())
+  for (const auto& f : table)
     if (f.doc.section == section) keys.push_back(f.doc.key);
   return keys;
 }
@@ -481,14 +522,14 @@ std::vector<std::string> keys_of(const std::string& section) {
 // Names: unknown sections and keys
 // ----------------------------------------------------------------------------------------
 
-void check_section_name(const std::string& section) {
-  const auto names = section_names();
+void check_section_name(const Fields& table, const std::string& section) {
+  const auto names = section_names(table);
   if (std::find(names.begin(), names.end(), section) != names.end()) return;
   std::string problem = "unknown section";
   if (auto guess = closest(section, names)) {
     problem += " (did you mean '" + *guess + "'?)";
   } else {
-    for (const auto& f : fields())  // a key written outside its section
+    for (const auto& f : table)  // a key written outside its section
       if (f.doc.key == section) {
         problem += " (did you mean '" + f.name() + "'?)";
         break;
@@ -497,14 +538,14 @@ void check_section_name(const std::string& section) {
   fail(section, problem, join(names));
 }
 
-void check_key_name(const std::string& section, const std::string& key) {
-  const auto keys = keys_of(section);
+void check_key_name(const Fields& table, const std::string& section, const std::string& key) {
+  const auto keys = keys_of(table, section);
   if (std::find(keys.begin(), keys.end(), key) != keys.end()) return;
   std::string problem = "unknown key";
   if (auto guess = closest(key, keys)) {
     problem += " (did you mean '" + *guess + "'?)";
   } else {
-    for (const auto& f : fields())  // a key put in the wrong section
+    for (const auto& f : table)  // a key put in the wrong section
       if (f.doc.key == key) {
         problem += " (did you mean '" + f.name() + "'?)";
         break;
@@ -513,15 +554,15 @@ void check_key_name(const std::string& section, const std::string& key) {
   fail(section + "." + key, problem, join(keys));
 }
 
-void check_names(const toml::table& root) {
+void check_names(const Fields& fields, const toml::table& root) {
   for (const auto& [section_key, node] : root) {
     const std::string section(section_key.str());
-    check_section_name(section);
+    check_section_name(fields, section);
     const toml::table* table = node.as_table();
     if (!table) fail(section, "expected a table, got " + describe(node), "a [" + section + "] table");
     for (const auto& [key, value] : *table) {
       (void)value;
-      check_key_name(section, std::string(key.str()));
+      check_key_name(fields, section, std::string(key.str()));
     }
   }
 }
@@ -550,7 +591,7 @@ toml::table parse_override_value(const std::string& value) {
   return as_string;
 }
 
-void apply_override(toml::table& root, const std::string& text) {
+void apply_override(const Fields& fields, toml::table& root, const std::string& text) {
   const std::string form = "section.key=value";
   if (!valid_utf8(text)) fail("override", "not valid UTF-8 text", form);
   const std::string where = "override '" + text + "'";
@@ -562,8 +603,8 @@ void apply_override(toml::table& root, const std::string& text) {
     fail(where, "the key must be written section.key", form);
   const std::string section = path.substr(0, dot);
   const std::string key = path.substr(dot + 1);
-  check_section_name(section);
-  check_key_name(section, key);
+  check_section_name(fields, section);
+  check_key_name(fields, section, key);
 
   if (!root.contains(section)) root.insert(section, toml::table{});
   toml::table* table = root.get(section)->as_table();
@@ -618,11 +659,16 @@ void check_cross_keys(const Scene& s) {
          "0 with \"pbjacobi\", [0, 4] with \"icc\"");
 }
 
-Scene build_scene(toml::table& root, const std::vector<std::string>& overrides, const fs::path& base_dir) {
-  check_names(root);
-  for (const auto& o : overrides) apply_override(root, o);
+Scene build_scene(toml::table& root, const std::vector<std::string>& overrides, const fs::path& base_dir,
+                  const SceneSchema& schema) {
+  const Fields table = fields(schema);
+  check_names(table, root);
+  for (const auto& o : overrides) apply_override(table, root, o);
   Scene scene;
-  for (const auto& f : fields())
+  scene.declared.schema = std::make_shared<const SceneSchema>(schema);
+  for (const auto& sec : schema)
+    for (const auto& k : sec.keys) scene.declared.values[sec.name + "." + k.key] = k.default_value;
+  for (const auto& f : table)
     if (const toml::node* node = root[f.doc.section][f.doc.key].node()) f.read(*node, scene);
   resolve_configuration(scene, base_dir);
   check_cross_keys(scene);
@@ -661,24 +707,37 @@ std::string read_file(const std::string& path) {
 // Public API
 // ----------------------------------------------------------------------------------------
 
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+double Scene::Declared::at(const std::string& name) const {
+  const auto it = values.find(name);
+  if (it == values.end()) throw std::out_of_range("scene: no declared key '" + name + "'");
+  return it->second;
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides, const SceneSchema& schema) {
   toml::table root = parse_toml(read_file(path), path);
   fs::path base_dir = fs::path(path).parent_path();
   if (base_dir.empty()) base_dir = ".";
-  return build_scene(root, overrides, base_dir);
+  return build_scene(root, overrides, base_dir, schema);
 }
 
 Scene scene_from_string(const std::string& toml_text, const std::vector<std::string>& overrides,
-                        const std::string& base_dir) {
+                        const std::string& base_dir, const SceneSchema& schema) {
   toml::table root = parse_toml(toml_text, "<string>");
-  return build_scene(root, overrides, base_dir);
+  return build_scene(root, overrides, base_dir, schema);
 }
+
+namespace {
+const SceneSchema& schema_of(const Scene& scene) {
+  static const SceneSchema none;
+  return scene.declared.schema ? *scene.declared.schema : none;
+}
+}  // namespace
 
 std::string to_toml(const Scene& scene) {
   std::ostringstream os;
   os << "# jamflow scene, every key resolved (docs/scene-keys.md)\n";
   std::string current;
-  for (const auto& f : fields()) {
+  for (const auto& f : fields(schema_of(scene))) {
     if (f.doc.section != current) {
       current = f.doc.section;
       os << "\n[" << current << "]\n";
@@ -690,7 +749,7 @@ std::string to_toml(const Scene& scene) {
 
 nlohmann::json to_json(const Scene& scene) {
   nlohmann::json out = nlohmann::json::object();
-  for (const auto& f : fields()) out[f.doc.section][f.doc.key] = f.json(scene);
+  for (const auto& f : fields(schema_of(scene))) out[f.doc.section][f.doc.key] = f.json(scene);
   return out;
 }
 
@@ -709,13 +768,10 @@ double initial_normal_stiffness(const Scene& scene) {
   return scene.contact.kn;
 }
 
-const std::vector<KeyDescription>& scene_keys() {
-  static const std::vector<KeyDescription> keys = [] {
-    std::vector<KeyDescription> out;
-    for (const auto& f : fields()) out.push_back(f.doc);
-    return out;
-  }();
-  return keys;
+std::vector<KeyDescription> scene_keys(const SceneSchema& schema) {
+  std::vector<KeyDescription> out;
+  for (const auto& f : fields(schema)) out.push_back(f.doc);
+  return out;
 }
 
 }  // namespace jamflow::config

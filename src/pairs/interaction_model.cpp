@@ -1,6 +1,7 @@
 #include "jamflow/pairs/interaction_model.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "jamflow/pairs/kinds.hpp"
 
@@ -21,6 +22,12 @@ double InteractionModel::pair_range(double ai, double aj) const {
   for (const auto& k : forces)
     if (k->present(*this)) r = std::max(r, k->range(*this, ai, aj));
   return r;
+}
+
+double InteractionModel::parameter(const std::string& name) const {
+  const auto it = parameters.find(name);
+  if (it == parameters.end()) throw std::logic_error("pairs: no force-kind parameter '" + name + "'");
+  return it->second;
 }
 
 void InteractionModel::set_normal_stiffness(double kn) {

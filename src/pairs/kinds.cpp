@@ -43,6 +43,16 @@ class Repulsion final : public ForceKind {
     const Vec3 fi = interactions::repulsion_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.debye_length, p.n);
     return {fi, Vec3{}, -fi, Vec3{}};
   }
+  std::vector<KindParameter> parameters() const override {
+    using T = KindParameter::Type;
+    return {{"debye_length", T::real, 0.02, "(0, 1]", "screening length lambda of F_R = F0 a_red exp(-delta/lambda)",
+             "a"},
+            {"enabled", T::boolean, 1.0, "", "whether the electrostatic repulsion acts", ""}};
+  }
+  void configure(InteractionModel& m) const override {
+    m.debye_length = m.parameter("repulsion.debye_length");
+    m.repulsion = m.parameter("repulsion.enabled") != 0.0;
+  }
 };
 
 /// Van der Waals attraction (docs/interactions.md section 4): acts below the cut-off surface
@@ -59,6 +69,18 @@ class Attraction final : public ForceKind {
                                       const InteractionModel& m) const override {
     const Vec3 fi = interactions::attraction_force_on_i(s.radius[p.i], s.radius[p.j], p.gap, m.attraction, p.n);
     return {fi, Vec3{}, -fi, Vec3{}};
+  }
+  std::vector<KindParameter> parameters() const override {
+    using T = KindParameter::Type;
+    return {{"contact_force", T::real, 0.0, "[0, 100]", "attractive force at contact F_A (0 = no attraction)", "F0"},
+            {"smoothing", T::real, 0.1, "(0, 10]", "regularisation H of F_A(h) = A abar / (12 (h^2 + H^2))",
+             "units of abar"},
+            {"cutoff", T::real, 1.0, "(0, 10]", "surface-gap cut-off of the attraction", "units of abar"}};
+  }
+  void configure(InteractionModel& m) const override {
+    m.attraction.contact_force = m.parameter("attraction.contact_force");
+    m.attraction.smoothing = m.parameter("attraction.smoothing");
+    m.attraction.cutoff = m.parameter("attraction.cutoff");
   }
 };
 

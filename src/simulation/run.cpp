@@ -80,10 +80,9 @@ class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)
       : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
-        model_(model_from_scene(scene_)), agreement_(comm, "jamflow run") {
+        model_(model_from_scene(scene_, opt_.extra_forces)), agreement_(comm, "jamflow run") {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
-    model_.forces.insert(model_.forces.end(), opt_.extra_forces.begin(), opt_.extra_forces.end());
     faults_ = FaultInjector::from_environment(rank_);
     apply_test_file_size_limit();
     if (faults_) agreement_.set_injector([this](Stage s, bool at_start) { faults_->at(s, at_start); });
@@ -192,7 +191,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   c.jam_stress = scene_.state.jam_stress;
   c.saturation_ratio = scene_.state.saturation_ratio;
   c.min_rest_time = scene_.state.min_rest_time;
-  c.attraction = scene_.attraction.contact_force > 0.0;
+  c.attraction = model_.has_attraction();
   detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
 }
 
@@ -691,7 +690,7 @@ int run_scene(MPI_Comm comm, const config::Scene& scene, const RunOptions& optio
 }
 
 int restart_run(MPI_Comm comm, const std::string& dir, const RunOptions& options) {
-  const config::Scene scene = config::load_scene(dir + "/scene.toml");
+  const config::Scene scene = load_scene(dir + "/scene.toml", {}, options.extra_forces);
   RunOptions o = options;
   o.out_dir = dir;
   Run run(comm, scene, o);

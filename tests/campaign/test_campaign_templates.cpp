@@ -9,6 +9,7 @@
 
 #include "campaign/campaign_test_support.hpp"
 #include "jamflow/campaign/campaign.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 
 using namespace jamflow::campaign;
 using namespace jamflow::campaign::testing;
@@ -102,7 +103,7 @@ TEST_P(RealSizeCampaign, ScriptIsValidBashAndCarriesEveryPointOnce) {
     EXPECT_TRUE(tasks.insert(l.task).second) << "task " << l.task << " twice";
     EXPECT_EQ(l.previous, "-");
     // The folder's scene.toml is that point's resolved scene.
-    const auto scene = jamflow::config::load_scene((out / l.folder / "scene.toml").string());
+    const auto scene = jamflow::simulation::load_scene((out / l.folder / "scene.toml").string());
     EXPECT_NE(l.rest.find("--set particles.count=" + std::to_string(scene.particles.count)), std::string::npos);
   }
   EXPECT_EQ(seen, expected);

@@ -13,15 +13,25 @@
 #include <toml++/toml.h>
 
 #include "jamflow/config/scene.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 
 namespace fs = std::filesystem;
 using namespace jamflow::config;
+namespace simulation = jamflow::simulation;
 
 namespace {
 
 const fs::path kSource = JAMFLOW_SOURCE_DIR;
 const fs::path kFixtures = kSource / "tests" / "fixtures" / "scenes";
 const double kPi = 3.14159265358979323846;
+
+/// The scenes a run reads: config's sections and the force kinds' (simulation::scene_schema).
+Scene parse(const std::string& text, const std::vector<std::string>& overrides = {}, const std::string& base = ".") {
+  return simulation::scene_from_string(text, overrides, base);
+}
+Scene load(const std::string& path, const std::vector<std::string>& overrides = {}) {
+  return simulation::load_scene(path, overrides);
+}
 
 std::string error_of(const std::function<void()>& f) {
   try {
@@ -33,7 +43,7 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 std::string error_of_text(const std::string& text, const std::vector<std::string>& overrides = {}) {
-  return error_of([&] { scene_from_string(text, overrides); });
+  return error_of([&] { parse(text, overrides); });
 }
 
 std::string normal_path(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
@@ -45,7 +55,7 @@ std::string normal_path(const fs::path& p) { return fs::absolute(p).lexically_no
 // ------------------------------------------------------------------------------------------
 
 TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
-  const Scene s = scene_from_string("[shear]\nstress = 5\n");
+  const Scene s = parse("[shear]\nstress = 5\n");
   EXPECT_EQ(s.particles.count, 500);
   EXPECT_DOUBLE_EQ(s.particles.volume_fraction, 0.56);
   EXPECT_DOUBLE_EQ(s.particles.size_ratio, 1.4);
@@ -59,11 +69,11 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.contact.kt_ratio, 0.5);
   EXPECT_DOUBLE_EQ(s.contact.overlap_target, 0.03);
   EXPECT_DOUBLE_EQ(s.contact.relaxation_time, 1e-3);
-  EXPECT_DOUBLE_EQ(s.repulsion.debye_length, 0.02);
-  EXPECT_TRUE(s.repulsion.enabled);
-  EXPECT_DOUBLE_EQ(s.attraction.contact_force, 0.0);
-  EXPECT_DOUBLE_EQ(s.attraction.smoothing, 0.1);
-  EXPECT_DOUBLE_EQ(s.attraction.cutoff, 1.0);
+  EXPECT_DOUBLE_EQ(s.declared.at("repulsion.debye_length"), 0.02);
+  EXPECT_EQ(s.declared.at("repulsion.enabled"), 1.0);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.contact_force"), 0.0);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.smoothing"), 0.1);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.cutoff"), 1.0);
   EXPECT_EQ(s.lubrication.model, LubricationModel::tangential);
   EXPECT_DOUBLE_EQ(s.lubrication.regularisation, 1e-3);
   EXPECT_DOUBLE_EQ(s.lubrication.max_gap, 0.5);
@@ -104,7 +114,7 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
 }
 
 TEST(SceneDefaults, MinimalFixtureFileLoads) {
-  const Scene s = load_scene((kFixtures / "minimal.toml").string());
+  const Scene s = load((kFixtures / "minimal.toml").string());
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 5.0);
   EXPECT_EQ(s.particles.count, 500);
 }
@@ -114,15 +124,15 @@ TEST(SceneDefaults, MinimalFixtureFileLoads) {
 // ------------------------------------------------------------------------------------------
 
 TEST(SceneOverrides, EachValueType) {
-  const Scene s = scene_from_string("[particles]\ncount = 100\n[shear]\nstress = 5\n",
-                                    {"particles.count=250",           // integer, wins over the file
-                                     "shear.stress=2.5",              // float
-                                     "shear.strain=3",                // integer where a float is expected
-                                     "run.quiet=true",                // boolean
-                                     "lubrication.model=\"normal\"",  // quoted string
-                                     "integrator.method=euler",       // bare word
-                                     " contact.kt_ratio = 0.25 ",     // spaces around key and value
-                                     "solver.petsc_options=-pc_type gamg -ksp_monitor"});  // not a TOML value: a string
+  const Scene s = parse("[particles]\ncount = 100\n[shear]\nstress = 5\n",
+                        {"particles.count=250",                                // integer, wins over the file
+                         "shear.stress=2.5",                                   // float
+                         "shear.strain=3",                                     // integer where a float is expected
+                         "run.quiet=true",                                     // boolean
+                         "lubrication.model=\"normal\"",                       // quoted string
+                         "integrator.method=euler",                            // bare word
+                         " contact.kt_ratio = 0.25 ",                          // spaces around key and value
+                         "solver.petsc_options=-pc_type gamg -ksp_monitor"});  // not a TOML value: a string
   EXPECT_EQ(s.particles.count, 250);
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 2.5);
   EXPECT_DOUBLE_EQ(s.shear.strain, 3.0);
@@ -136,20 +146,20 @@ TEST(SceneOverrides, EachValueType) {
 
 TEST(SceneOverrides, SwitchToRateControlQuotedAndBare) {
   for (const std::string control : {"shear.control=\"rate\"", "shear.control=rate"}) {
-    const Scene s = scene_from_string("[shear]\nstress = 5\n", {control, "shear.rate=0.2"});
+    const Scene s = parse("[shear]\nstress = 5\n", {control, "shear.rate=0.2"});
     EXPECT_EQ(s.shear.control, ShearControl::rate) << control;
     EXPECT_DOUBLE_EQ(s.shear.rate.value(), 0.2);
   }
 }
 
 TEST(SceneOverrides, CreateAMissingSection) {
-  const Scene s = scene_from_string("", {"shear.stress=5", "attraction.contact_force=0.3"});
+  const Scene s = parse("", {"shear.stress=5", "attraction.contact_force=0.3"});
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 5.0);
-  EXPECT_DOUBLE_EQ(s.attraction.contact_force, 0.3);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.contact_force"), 0.3);
 }
 
 TEST(SceneOverrides, ApplyToLoadedFile) {
-  const Scene s = load_scene((kFixtures / "minimal.toml").string(), {"shear.stress=-7"});
+  const Scene s = load((kFixtures / "minimal.toml").string(), {"shear.stress=-7"});
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), -7.0);
 }
 
@@ -159,7 +169,7 @@ TEST(SceneOverrides, ApplyToLoadedFile) {
 
 namespace {
 Scene unusual_scene() {
-  Scene s;
+  Scene s = parse("[shear]\nstress = 5\n");  // the kinds' sections at their defaults
   s.particles.count = 1234;
   s.particles.volume_fraction = 0.1 + 0.2;  // not exactly representable: checks float digits
   s.particles.size_ratio = std::sqrt(2.0);
@@ -173,11 +183,11 @@ Scene unusual_scene() {
   s.contact.kt_ratio = 0.0;
   s.contact.overlap_target = 0.2;
   s.contact.relaxation_time = 2e-3;
-  s.repulsion.debye_length = 1.0;
-  s.repulsion.enabled = false;
-  s.attraction.contact_force = 0.91;
-  s.attraction.smoothing = 10.0;
-  s.attraction.cutoff = 1e-300;
+  s.declared.values["repulsion.debye_length"] = 1.0;
+  s.declared.values["repulsion.enabled"] = 0.0;
+  s.declared.values["attraction.contact_force"] = 0.91;
+  s.declared.values["attraction.smoothing"] = 10.0;
+  s.declared.values["attraction.cutoff"] = 1e-300;
   s.lubrication.model = LubricationModel::none;
   s.lubrication.regularisation = 0.1;
   s.lubrication.max_gap = 0.999999;
@@ -217,18 +227,18 @@ Scene unusual_scene() {
 
 TEST(SceneRoundTrip, ToTomlThenParseGivesTheSameScene) {
   const Scene original = unusual_scene();
-  const Scene again = scene_from_string(to_toml(original));
+  const Scene again = parse(to_toml(original));
   EXPECT_TRUE(again == original) << to_toml(original) << "\n----\n" << to_toml(again);
 }
 
 TEST(SceneRoundTrip, ThroughAFileWithDefaults) {
-  const Scene original = scene_from_string("[shear]\ncontrol = \"rate\"\nrate = 0.2\n");
+  const Scene original = parse("[shear]\ncontrol = \"rate\"\nrate = 0.2\n");
   const fs::path file = fs::path(testing::TempDir()) / "jamflow_config_round_trip.toml";
   {
     std::ofstream out(file);
     out << to_toml(original);
   }
-  const Scene again = load_scene(file.string());
+  const Scene again = load(file.string());
   fs::remove(file);
   EXPECT_TRUE(again == original);
   EXPECT_FALSE(again.shear.stress.has_value());
@@ -246,7 +256,7 @@ TEST(SceneRoundTrip, EqualityNoticesADifference) {
 }
 
 TEST(SceneJson, HoldsResolvedValues) {
-  const Scene s = scene_from_string("[shear]\nstress = 5\n[contact]\nstiffness = \"fixed\"\n");
+  const Scene s = parse("[shear]\nstress = 5\n[contact]\nstiffness = \"fixed\"\n");
   const nlohmann::json j = to_json(s);
   EXPECT_EQ(j.size(), 14u);  // one object per section
   EXPECT_EQ(j.at("particles").at("count"), 500);
@@ -256,7 +266,7 @@ TEST(SceneJson, HoldsResolvedValues) {
   EXPECT_EQ(j.at("run").at("quiet"), false);
   std::size_t keys = 0;
   for (const auto& [section, members] : j.items()) keys += members.size();
-  EXPECT_EQ(keys, scene_keys().size());
+  EXPECT_EQ(keys, scene_keys(simulation::scene_schema()).size());
 }
 
 // ------------------------------------------------------------------------------------------
@@ -264,19 +274,19 @@ TEST(SceneJson, HoldsResolvedValues) {
 // ------------------------------------------------------------------------------------------
 
 TEST(SceneConfiguration, RelativePathIsResolvedAgainstTheSceneDirectory) {
-  const Scene s = load_scene((kFixtures / "with_configuration.toml").string());
+  const Scene s = load((kFixtures / "with_configuration.toml").string());
   EXPECT_EQ(s.particles.configuration, normal_path(kFixtures / "tiny_configuration.dat"));
-  const Scene t = scene_from_string("[particles]\nconfiguration = \"tiny_configuration.dat\"\n[shear]\nstress = 1\n",
-                                    {}, kFixtures.string());
+  const Scene t = parse("[particles]\nconfiguration = \"tiny_configuration.dat\"\n[shear]\nstress = 1\n", {},
+                        kFixtures.string());
   EXPECT_EQ(t.particles.configuration, s.particles.configuration);
 }
 
 TEST(SceneStiffness, StressProportionalStiffnessOfTheLfdemCase) {
   // LF_DEM "kn = 5000s" at sigma = 5 sigma0: kn = 5000 * 5/(6 pi) F0/a (shared/data/README.md).
-  const Scene s = scene_from_string(
-      "[contact]\nstiffness = \"stress\"\nkn_per_stress = 265.25823848649225\n[shear]\nstress = -5\n");
+  const Scene s =
+      parse("[contact]\nstiffness = \"stress\"\nkn_per_stress = 265.25823848649225\n[shear]\nstress = -5\n");
   EXPECT_NEAR(initial_normal_stiffness(s), 5000.0 * 5.0 / (6.0 * kPi), 1e-9);
-  const Scene fixed = scene_from_string("[contact]\nstiffness = \"fixed\"\nkn = 2000\n[shear]\nstress = 5\n");
+  const Scene fixed = parse("[contact]\nstiffness = \"fixed\"\nkn = 2000\n[shear]\nstress = 5\n");
   EXPECT_DOUBLE_EQ(initial_normal_stiffness(fixed), 2000.0);
 }
 
@@ -474,25 +484,25 @@ INSTANTIATE_TEST_SUITE_P(
                              "scene: override: not valid UTF-8 text; allowed: section.key=value"}));
 
 TEST(SceneFileErrors, UnknownSectionInAFile) {
-  const std::string got = error_of([] { load_scene((kFixtures / "unknown_section.toml").string()); });
+  const std::string got = error_of([] { load((kFixtures / "unknown_section.toml").string()); });
   EXPECT_EQ(got.rfind("scene: partcles: unknown section (did you mean 'particles'?); allowed: particles, ", 0), 0u)
       << got;
 }
 
 TEST(SceneFileErrors, MissingConfigurationFile) {
-  const std::string got = error_of([] { load_scene((kFixtures / "missing_configuration.toml").string()); });
+  const std::string got = error_of([] { load((kFixtures / "missing_configuration.toml").string()); });
   EXPECT_EQ(got, "scene: particles.configuration: file '" + normal_path(kFixtures / "no_such_configuration.dat") +
                      "' does not exist; allowed: \"\" (generate) or an existing file");
 }
 
 TEST(SceneFileErrors, MissingSceneFile) {
   const std::string path = (kFixtures / "no_such_scene.toml").string();
-  EXPECT_EQ(error_of([&] { load_scene(path); }), "scene: cannot read '" + path + "': No such file or directory");
+  EXPECT_EQ(error_of([&] { load(path); }), "scene: cannot read '" + path + "': No such file or directory");
 }
 
 TEST(SceneFileErrors, SyntaxErrorNamesFileAndLine) {
   const std::string path = (kFixtures / "syntax_error.toml").string();
-  const std::string got = error_of([&] { load_scene(path); });
+  const std::string got = error_of([&] { load(path); });
   EXPECT_EQ(got.rfind("scene: " + path + ":4:", 0), 0u) << got;  // the error is on line 4
   EXPECT_EQ(got.find('\n'), std::string::npos);
 }
@@ -510,7 +520,7 @@ TEST(SceneFileErrors, SyntaxErrorInAString) {
 namespace {
 
 struct DocRow {
-  std::string type, default_value, allowed;
+  std::string type, default_value, allowed, meaning;
 };
 
 std::string strip(std::string s) {
@@ -543,7 +553,7 @@ std::map<std::string, DocRow> read_doc_tables(const fs::path& doc) {
     if (cells.size() < 5 || cells[0] == "key" || cells[0].rfind("---", 0) == 0) continue;
     const std::string name = section + "." + cells[0];
     EXPECT_EQ(rows.count(name), 0u) << name << " documented twice";
-    rows[name] = DocRow{cells[1], cells[2], cells[3]};
+    rows[name] = DocRow{cells[1], cells[2], cells[3], cells.size() > 4 ? cells[4] : ""};
   }
   return rows;
 }
@@ -574,7 +584,7 @@ void expect_same_default(const std::string& name, const std::string& doc, const 
 TEST(SceneDocs, DocsAgreeWithParser) {
   const auto doc = read_doc_tables(kSource / "docs" / "scene-keys.md");
   std::map<std::string, KeyDescription> parser;
-  for (const auto& k : scene_keys()) parser[k.section + "." + k.key] = k;
+  for (const auto& k : scene_keys(simulation::scene_schema())) parser[k.section + "." + k.key] = k;
 
   for (const auto& [name, row] : doc) EXPECT_EQ(parser.count(name), 1u) << name << " is documented but not parsed";
   for (const auto& [name, key] : parser) {
@@ -585,6 +595,8 @@ TEST(SceneDocs, DocsAgreeWithParser) {
     }
     EXPECT_EQ(it->second.type, key.type) << name;
     EXPECT_EQ(it->second.allowed, key.allowed) << name;
+    // A declared key's meaning is the force kind's own text (pairs::KindParameter::meaning).
+    if (!key.meaning.empty()) EXPECT_EQ(it->second.meaning, key.meaning) << name;
     expect_same_default(name, it->second.default_value, key.default_value);
   }
   EXPECT_EQ(doc.size(), parser.size());
@@ -594,8 +606,52 @@ TEST(SceneDocs, DocumentedDefaultsAreAccepted) {
   // Every documented default, fed back as an override, passes its own range check.
   for (const auto& [name, row] : read_doc_tables(kSource / "docs" / "scene-keys.md")) {
     if (row.default_value == "none") continue;
-    EXPECT_NO_THROW(scene_from_string(kStress, {name + "=" + row.default_value})) << name;
+    EXPECT_NO_THROW(parse(kStress, {name + "=" + row.default_value})) << name;
   }
+}
+
+// ------------------------------------------------------------------------------------------
+// A declared section (config::SceneSchema), as a force kind hands one over: parsed, checked
+// and written like config's own, placed after [contact].
+// ------------------------------------------------------------------------------------------
+
+namespace {
+const SceneSchema kProbe{{"probe",
+                          {{"strength", DeclaredKey::Type::real, 1.0, "(0, 2]", "a strength, in F0"},
+                           {"on", DeclaredKey::Type::boolean, 0.0, "", "whether it acts"}}}};
+}  // namespace
+
+TEST(SceneSchema, DeclaredKeysHaveDefaultsOverridesAndTheUsualErrors) {
+  const Scene d = scene_from_string(kStress, {}, ".", kProbe);
+  EXPECT_EQ(d.declared.at("probe.strength"), 1.0);
+  EXPECT_EQ(d.declared.at("probe.on"), 0.0);
+  const Scene s = scene_from_string("[probe]\nstrength = 2\n" + kStress, {"probe.on=true"}, ".", kProbe);
+  EXPECT_EQ(s.declared.at("probe.strength"), 2.0);
+  EXPECT_EQ(s.declared.at("probe.on"), 1.0);
+  auto error = [](const std::string& text, const std::vector<std::string>& o) {
+    return error_of([&] { scene_from_string(text + kStress, o, ".", kProbe); });
+  };
+  EXPECT_EQ(error("[probe]\nstrength = 3\n", {}), "scene: probe.strength: 3.0 is out of range; allowed: (0, 2]");
+  EXPECT_EQ(error("", {"probe.on=1"}), "scene: probe.on: expected a boolean, got integer 1; allowed: true, false");
+  EXPECT_EQ(error("[probe]\nstrenght = 1\n", {}),
+            "scene: probe.strenght: unknown key (did you mean 'strength'?); allowed: strength, on");
+  EXPECT_EQ(error("[prob]\n", {})
+                .rfind("scene: prob: unknown section (did you mean 'probe'?); allowed: particles, "
+                       "contact, probe, lubrication, ",
+                       0),
+            0u);
+  // Without the schema the section is unknown; the round trip keeps the values.
+  EXPECT_EQ(error_of([&] {
+              scene_from_string("[probe]\n" + kStress, {}, ".", {});
+            }).rfind("scene: probe: unknown section", 0),
+            0u);
+  EXPECT_TRUE(scene_from_string(to_toml(s), {}, ".", kProbe) == s) << to_toml(s);
+  EXPECT_EQ(to_json(s).at("probe").at("on"), true);
+  const auto keys = scene_keys(kProbe);
+  EXPECT_EQ(keys.size(), scene_keys({}).size() + 2);
+  EXPECT_THROW(scene_from_string("", {}, ".", {{"contact", {}}}), std::logic_error);  // config's own
+  EXPECT_THROW(scene_from_string("", {}, ".", {{"p", {{"x", DeclaredKey::Type::real, 5.0, "(0, 2]", ""}}}}),
+               std::logic_error);  // default outside its range
 }
 
 // ------------------------------------------------------------------------------------------
@@ -603,18 +659,18 @@ TEST(SceneDocs, DocumentedDefaultsAreAccepted) {
 // ------------------------------------------------------------------------------------------
 
 TEST(SceneExamples, DefaultScene) {
-  const Scene s = load_scene((kSource / "scenes" / "default.toml").string());
+  const Scene s = load((kSource / "scenes" / "default.toml").string());
   EXPECT_EQ(s.particles.count, 100);
   EXPECT_DOUBLE_EQ(s.particles.volume_fraction, 0.56);
   EXPECT_EQ(s.shear.control, ShearControl::stress);
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 5.0);
   EXPECT_DOUBLE_EQ(s.shear.strain, 0.05);
-  EXPECT_DOUBLE_EQ(s.attraction.contact_force, 0.0);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.contact_force"), 0.0);
 }
 
 TEST(SceneExamples, LfdemCheckMatchesTheReferenceCase) {
   // Values of shared/data/README.md ("The regression case that LF_DEM's authors published").
-  const Scene s = load_scene((kSource / "scenes" / "lfdem_check.toml").string());
+  const Scene s = load((kSource / "scenes" / "lfdem_check.toml").string());
   EXPECT_EQ(s.particles.configuration,
             normal_path(fs::path(JAMFLOW_REFERENCE_DIR) / "D3N200VF0.45Bidi1.4_0.5Cubic_1.dat"));
   EXPECT_EQ(s.particles.count, 200);
@@ -630,7 +686,7 @@ TEST(SceneExamples, LfdemCheckMatchesTheReferenceCase) {
   EXPECT_DOUBLE_EQ(s.lubrication.max_gap, 0.5);
   EXPECT_EQ(s.lubrication.model, LubricationModel::tangential);
   EXPECT_EQ(s.lubrication.rotational_stresslet, RotationalStresslet::lfdem);
-  EXPECT_DOUBLE_EQ(s.repulsion.debye_length, 0.02);
+  EXPECT_DOUBLE_EQ(s.declared.at("repulsion.debye_length"), 0.02);
   EXPECT_DOUBLE_EQ(s.integrator.disp_max, 1e-3);
   EXPECT_DOUBLE_EQ(s.integrator.initial_dt, 1e-4);
   EXPECT_DOUBLE_EQ(s.shear.strain, 0.01);
@@ -638,7 +694,7 @@ TEST(SceneExamples, LfdemCheckMatchesTheReferenceCase) {
 }
 
 TEST(SceneExamples, CohesiveScene) {
-  const Scene s = load_scene((kSource / "scenes" / "cohesive.toml").string());
+  const Scene s = load((kSource / "scenes" / "cohesive.toml").string());
   EXPECT_DOUBLE_EQ(s.particles.volume_fraction, 0.56);
-  EXPECT_DOUBLE_EQ(s.attraction.contact_force, 0.3);
+  EXPECT_DOUBLE_EQ(s.declared.at("attraction.contact_force"), 0.3);
 }

@@ -27,6 +27,7 @@
 #include "jamflow/model/fit_json.hpp"
 #include "jamflow/model/flow_table.hpp"
 #include "jamflow/particles/lfdem_format.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
 namespace jamflow {
@@ -234,7 +235,7 @@ TEST(FuzzReaders, SceneFiles) {
                                           read_text(fixtures / "with_configuration.toml")};
   const int count = 4000;
   const Tally t = fuzz("scene", seeds, count, 17,
-                       [&](const std::string& text) { config::scene_from_string(text, {}, fixtures.string()); });
+                       [&](const std::string& text) { simulation::scene_from_string(text, {}, fixtures.string()); });
   expect_both_outcomes(t, count);
 }
 
@@ -249,7 +250,7 @@ TEST(FuzzReaders, SceneOverrides) {
     std::vector<std::string> overrides;
     std::istringstream in(list);
     for (std::string l; std::getline(in, l);) overrides.push_back(l);
-    config::scene_from_string(text, overrides, ".");
+    simulation::scene_from_string(text, overrides, ".");
   });
   expect_both_outcomes(t, count);
 }

@@ -1,15 +1,19 @@
 // A test-only interaction, registered without editing the engine (docs/interactions.md,
 // "Adding an interaction"): a constant central push of magnitude F between surfaces closer
-// than a gap g, declared as one pairs::ForceKind in this file and handed to the run through
-// RunOptions::extra_forces. It must then show up, under its name, in the force right-hand
-// sides and stress split (pairs::evaluate_forces), the stress balance of stress control, the
-// rheology.csv columns, summary.json's eta_contributions and the snapshot's pair records.
+// than a gap g, declared as one pairs::ForceKind in this file, with F its scene parameter
+// (push.force), and handed to the scene parser and the run through RunOptions::extra_forces.
+// It must then show up, under its name, in the scene (defaults, range errors, scene.toml and
+// summary.json), the force right-hand sides and stress split (pairs::evaluate_forces), the
+// stress balance of stress control, the rheology.csv columns, summary.json's
+// eta_contributions and the snapshot's pair records.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -17,6 +21,7 @@
 #include "jamflow/config/scene.hpp"
 #include "jamflow/io/snapshot.hpp"
 #include "jamflow/pairs/kinds.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
@@ -25,23 +30,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// The whole interaction: F_i = -F n (pushes i away from j) while the surface gap < g.
+/// The whole interaction: F_i = -F n (pushes i away from j) while the surface gap < g; F is
+/// the scene's push.force.
 class ConstantPush final : public pairs::ForceKind {
  public:
-  ConstantPush(double magnitude, double gap) : magnitude_(magnitude), gap_(gap) {}
+  explicit ConstantPush(double gap) : gap_(gap) {}
   std::string name() const override { return "push"; }
+  std::vector<pairs::KindParameter> parameters() const override {
+    return {{"force", pairs::KindParameter::Type::real, 0.0, "[0, 10]", "constant push between close surfaces", "F0"}};
+  }
   double range(const pairs::InteractionModel&, double ai, double aj) const override { return ai + aj + gap_; }
   bool acts(const pairs::PairState& p, double, double, const pairs::InteractionModel&) const override {
     return p.gap < gap_;
   }
   interactions::PairForceTorque force(const pairs::PairState& p, const ParticleStore&, const pairs::ContactBook&,
-                                      const pairs::InteractionModel&) const override {
-    const Vec3 fi = -magnitude_ * p.n;
+                                      const pairs::InteractionModel& m) const override {
+    const Vec3 fi = -m.parameter("push.force") * p.n;
     return {fi, Vec3{}, -fi, Vec3{}};
   }
 
  private:
-  double magnitude_, gap_;
+  double gap_;
 };
 
 constexpr double kForce = 0.25, kGap = 0.1;
@@ -62,17 +71,22 @@ std::string scratch(const std::string& name) {
   return dir;
 }
 
-/// A short stress-controlled run of the default scene, with a snapshot at the end.
+const std::string kDefaultScene = std::string(JAMFLOW_SOURCE_DIR) + "/scenes/default.toml";
+
+/// A short stress-controlled run of the default scene, with a snapshot at the end; push < 0:
+/// without the kind, else with it and push.force = push.
 int run(const std::string& dir, double push) {
-  const config::Scene scene = config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/default.toml",
-                                                 {"shear.strain=0.004", "output.data_interval=0.001",
-                                                  "output.snapshot_interval=0.004", "output.checkpoint_interval=0"});
+  std::vector<std::string> sets = {"shear.strain=0.004", "output.data_interval=0.001", "output.snapshot_interval=0.004",
+                                   "output.checkpoint_interval=0"};
   simulation::RunOptions o;
   o.out_dir = dir;
   o.quiet = true;
   o.petsc_prefix = "";
-  if (push >= 0.0) o.extra_forces.push_back(std::make_shared<const ConstantPush>(push, kGap));
-  return simulation::run_scene(MPI_COMM_WORLD, scene, o);
+  if (push >= 0.0) {
+    o.extra_forces.push_back(std::make_shared<const ConstantPush>(kGap));
+    sets.push_back("push.force=" + std::to_string(push));
+  }
+  return simulation::run_scene(MPI_COMM_WORLD, simulation::load_scene(kDefaultScene, sets, o.extra_forces), o);
 }
 
 struct Table {
@@ -124,7 +138,8 @@ TEST(RegisteredKind, ForcesAndStressletOfATwoSpherePairAreTheKernelsAndRxF) {
   p.h = d - 2.0;
   pairs::InteractionModel m;
   m.repulsion = false;
-  m.forces.push_back(std::make_shared<const ConstantPush>(kForce, kGap));
+  m.forces.push_back(std::make_shared<const ConstantPush>(kGap));
+  m.parameters["push.force"] = kForce;
   const pairs::ForceTerms f = pairs::evaluate_forces(s, {p}, pairs::ContactBook{}, m);
   ASSERT_EQ(f.names, (std::vector<std::string>{"hydrodynamic", "contact", "repulsion", "attraction", "push"}));
   const std::vector<double>& push = f.of("push");
@@ -144,6 +159,60 @@ TEST(RegisteredKind, ForcesAndStressletOfATwoSpherePairAreTheKernelsAndRxF) {
   // Beyond the gap the kind does not act.
   p.gap = kGap;
   EXPECT_EQ(pairs::evaluate_forces(s, {p}, pairs::ContactBook{}, m).stress[4].xx, 0.0);
+}
+
+TEST(RegisteredKind, ItsSceneParameterIsParsedCheckedAndMappedLikeTheStandardKinds) {
+  const pairs::ForceKinds push = {std::make_shared<const ConstantPush>(kGap)};
+  // Its section follows the standard kinds' and lists its key with default, range and meaning.
+  const auto keys = config::scene_keys(simulation::scene_schema(push));
+  const auto it = std::find_if(keys.begin(), keys.end(), [](const auto& k) { return k.section == "push"; });
+  ASSERT_NE(it, keys.end());
+  EXPECT_EQ(it->key, "force");
+  EXPECT_EQ(it->default_value, "0.0");
+  EXPECT_EQ(it->allowed, "[0, 10]");
+  EXPECT_EQ(it->meaning, "constant push between close surfaces, in F0");
+  EXPECT_EQ((it - 1)->section, "attraction");
+  // Default, value, and the scene's one-line errors (exit 2 at the command line: a SceneError).
+  EXPECT_EQ(simulation::model_from_scene(simulation::load_scene(kDefaultScene, {}, push), push).parameter("push.force"),
+            0.0);
+  const config::Scene s = simulation::load_scene(kDefaultScene, {"push.force=0.5"}, push);
+  EXPECT_EQ(simulation::model_from_scene(s, push).parameter("push.force"), 0.5);
+  EXPECT_EQ(config::to_json(s).at("push").at("force"), 0.5);
+  auto error = [&](const std::string& set, const pairs::ForceKinds& kinds) -> std::string {
+    try {
+      simulation::load_scene(kDefaultScene, {set}, kinds);
+    } catch (const config::SceneError& e) {
+      return e.what();
+    }
+    return "<no SceneError>";
+  };
+  EXPECT_EQ(error("push.force=11", push), "scene: push.force: 11.0 is out of range; allowed: [0, 10]");
+  EXPECT_EQ(error("push.force=\"x\"", push), "scene: push.force: expected a float, got string \"x\"; allowed: [0, 10]");
+  EXPECT_EQ(error("push.forc=1", push), "scene: push.forc: unknown key (did you mean 'force'?); allowed: force");
+  EXPECT_EQ(error("push.force=1", {}).rfind("scene: push: unknown section", 0), 0u);
+}
+
+TEST(RegisteredKind, TheStandardKindsTakeTheirOwnSceneSections) {
+  // repulsion and attraction declare their sections the same way (src/pairs/kinds.cpp).
+  const pairs::InteractionModel m = simulation::model_from_scene(
+      simulation::load_scene(kDefaultScene,
+                             {"repulsion.enabled=false", "repulsion.debye_length=0.05", "attraction.contact_force=0.3",
+                              "attraction.smoothing=0.2", "attraction.cutoff=0.7"}));
+  EXPECT_FALSE(m.repulsion);
+  EXPECT_EQ(m.debye_length, 0.05);
+  EXPECT_TRUE(m.has_attraction());
+  EXPECT_EQ(m.attraction.contact_force, 0.3);
+  EXPECT_EQ(m.attraction.smoothing, 0.2);
+  EXPECT_EQ(m.attraction.cutoff, 0.7);
+  // Their defaults are the documented ones (docs/scene-keys.md), also for a scene read without them.
+  for (const config::Scene& scene : {simulation::load_scene(kDefaultScene), config::Scene{}}) {
+    const pairs::InteractionModel d = simulation::model_from_scene(scene);
+    EXPECT_TRUE(d.repulsion);
+    EXPECT_EQ(d.debye_length, 0.02);
+    EXPECT_FALSE(d.has_attraction());
+    EXPECT_EQ(d.attraction.smoothing, 0.1);
+    EXPECT_EQ(d.attraction.cutoff, 1.0);
+  }
 }
 
 TEST(RegisteredKind, AppearsInTheRheologySummaryAndSnapshotsByName) {
@@ -180,9 +249,13 @@ TEST(RegisteredKind, AppearsInTheRheologySummaryAndSnapshotsByName) {
   }
   EXPECT_GT(largest, 0.0);
 
-  // summary.json keys it by name.
+  // summary.json keys it by name, and the run's scene (summary.json, scene.toml) holds its value.
   std::ifstream sj(pushed + "/summary.json");
   const nlohmann::json j = nlohmann::json::parse(sj);
+  EXPECT_EQ(j["scene"]["push"]["force"].get<double>(), kForce);
+  std::ifstream st(pushed + "/scene.toml");
+  const std::string scene_toml((std::istreambuf_iterator<char>(st)), std::istreambuf_iterator<char>());
+  EXPECT_NE(scene_toml.find("[push]\nforce = 0.25\n"), std::string::npos) << scene_toml;
   ASSERT_TRUE(j["eta_contributions"].contains("push"));
   EXPECT_TRUE(std::isfinite(j["eta_contributions"]["push"]["mean"].get<double>()));
   for (const char* k : {"hydrodynamic", "contact", "repulsion", "attraction"})

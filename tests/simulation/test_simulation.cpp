@@ -16,6 +16,7 @@
 
 #include "jamflow/config/scene.hpp"
 #include "jamflow/io/atomic_file.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
@@ -71,7 +72,7 @@ std::string slurp(const std::string& path) {
 }
 
 config::Scene reference_scene(const std::vector<std::string>& overrides = {}) {
-  return config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/lfdem_check.toml", overrides);
+  return simulation::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/lfdem_check.toml", overrides);
 }
 
 int run(MPI_Comm comm, const config::Scene& scene, const std::string& dir) {
@@ -289,10 +290,10 @@ TEST(Determinism, ImplicitContactsAgreeBetweenOneRankAndAllRanks) {
   const std::string one = scratch("implicit_one"), all = scratch("implicit_all");
   const std::string state = std::string(JAMFLOW_SOURCE_DIR) + "/bench/testdata/states/N500_s1/final_configuration.dat";
   auto scene =
-      config::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/validation.toml",
-                         {"particles.configuration=" + state, "contact.stiffness=fixed", "contact.kn=403.53607",
-                          "shear.strain=0.0003", "output.data_interval=0.0001", "output.checkpoint_interval=0",
-                          "solver.ksp_rtol=1e-10", "integrator.implicit_contacts=true"});
+      simulation::load_scene(std::string(JAMFLOW_SOURCE_DIR) + "/scenes/validation.toml",
+                             {"particles.configuration=" + state, "contact.stiffness=fixed", "contact.kn=403.53607",
+                              "shear.strain=0.0003", "output.data_interval=0.0001", "output.checkpoint_interval=0",
+                              "solver.ksp_rtol=1e-10", "integrator.implicit_contacts=true"});
   ASSERT_TRUE(run_one_rank_then_all(scene, one, all));
   if (world_rank() != 0) return;
   expect_same_rows(read_rows(all), read_rows(one));

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "jamflow/config/scene.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/solver_options.hpp"
 
@@ -22,7 +23,7 @@ using namespace jamflow;
 TEST(SolverFallback, RunSurvivesAnIndefiniteIncompleteFactorisation) {
   // Options only this process sees (this test has its own executable).
   PetscOptionsInsertString(nullptr, "-sub_pc_type icc -sub_pc_factor_levels 1");
-  const auto scene = config::scene_from_string(R"(
+  const auto scene = simulation::scene_from_string(R"(
 [particles]
 count = 500
 volume_fraction = 0.56

@@ -12,13 +12,14 @@
 #include <string>
 
 #include "jamflow/config/scene.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 
 using namespace jamflow;
 
 namespace {
 nlohmann::json run_with(config::Preconditioner pc, double overlap, const std::string& name) {
-  auto scene = config::scene_from_string(R"(
+  auto scene = simulation::scene_from_string(R"(
 [particles]
 count = 200
 volume_fraction = 0.56

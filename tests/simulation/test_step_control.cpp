@@ -18,6 +18,7 @@
 #include "jamflow/config/scene.hpp"
 #include "jamflow/geometry/lees_edwards.hpp"
 #include "jamflow/particles/lfdem_format.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 
 using namespace jamflow;
@@ -30,7 +31,7 @@ struct Result {
 };
 
 Result run(const std::string& scene_text, const std::vector<std::string>& overrides, const std::string& name) {
-  auto scene = config::scene_from_string(scene_text, overrides);
+  auto scene = simulation::scene_from_string(scene_text, overrides);
   const std::string dir = (std::filesystem::temp_directory_path() / ("jamflow_test_step_control_" + name)).string();
   std::filesystem::remove_all(dir);
   simulation::RunOptions o;

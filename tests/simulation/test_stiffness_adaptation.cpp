@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "jamflow/config/scene.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 
 using namespace jamflow;
@@ -37,7 +38,7 @@ nlohmann::json run_and_read(const std::string& name, const std::vector<std::stri
                                    "output.data_interval=1",
                                    "output.checkpoint_interval=0"};
   sets.insert(sets.end(), extra.begin(), extra.end());
-  const config::Scene scene = config::load_scene(src + "/scenes/validation.toml", sets);
+  const config::Scene scene = simulation::load_scene(src + "/scenes/validation.toml", sets);
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   const std::string dir =

@@ -7,6 +7,8 @@
 // amplitude), stresses in sigma0 = F0/(6 pi a^2), times in 6 pi eta0 a^2/F0, strain
 // dimensionless, spring constants in F0/a.
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -45,6 +47,24 @@ std::string to_string(IntegratorMethod v);
 std::string to_string(Preconditioner v);
 std::string to_string(Balance v);
 
+/// One key of a section declared outside config (docs/interactions.md, "Scene parameters"):
+/// the force kinds' parameters, which simulation hands to the parser (config knows no kinds).
+struct DeclaredKey {
+  enum class Type { real, boolean };
+  std::string key;
+  Type type = Type::real;
+  double default_value = 0.0;  ///< a boolean as 0 or 1
+  std::string allowed;         ///< a range as detail::Range reads it ("(0, 1]"); unused for a boolean
+  std::string meaning;         ///< the docs/scene-keys.md "meaning (with unit)" text, one line
+};
+struct DeclaredSection {
+  std::string name;
+  std::vector<DeclaredKey> keys;
+};
+/// The declared sections of a parse, placed after [contact] in their order (scene_keys(),
+/// to_toml, error messages). Empty: the sections of config alone.
+using SceneSchema = std::vector<DeclaredSection>;
+
 /// The whole resolved scene. Defaults are the documented defaults; a default-constructed
 /// Scene is NOT valid on its own (stress control needs shear.stress).
 struct Scene {
@@ -69,17 +89,6 @@ struct Scene {
     auto tie() const {
       return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target, relaxation_time, adapt_steps);
     }
-  };
-  struct Repulsion {
-    double debye_length = 0.02;  ///< lambda / a
-    bool enabled = true;
-    auto tie() const { return std::tie(debye_length, enabled); }
-  };
-  struct Attraction {
-    double contact_force = 0.0;  ///< F_A / F0
-    double smoothing = 0.1;      ///< H / abar
-    double cutoff = 1.0;         ///< surface-gap cut-off / abar
-    auto tie() const { return std::tie(contact_force, smoothing, cutoff); }
   };
   struct Lubrication {
     LubricationModel model = LubricationModel::tangential;
@@ -166,10 +175,19 @@ struct Scene {
     }
   };
 
+  /// The values of the declared sections (SceneSchema), "section.key" -> value (a boolean as
+  /// 0 or 1); a parse with a schema holds every declared key, defaults included.
+  struct Declared {
+    std::shared_ptr<const SceneSchema> schema;  ///< what the values were parsed against
+    std::map<std::string, double> values;
+    /// The value of "section.key"; throws std::out_of_range naming it when absent.
+    double at(const std::string& name) const;
+    auto tie() const { return std::tie(values); }
+  };
+
   Particles particles;
   Contact contact;
-  Repulsion repulsion;
-  Attraction attraction;
+  Declared declared;
   Lubrication lubrication;
   Shear shear;
   Integrator integrator;
@@ -182,8 +200,8 @@ struct Scene {
   Solver solver;
 
   auto tie() const {
-    return std::tie(particles, contact, repulsion, attraction, lubrication, shear, integrator, neighbour, decomposition,
-                    output, statistics, state, run, solver);
+    return std::tie(particles, contact, declared, lubrication, shear, integrator, neighbour, decomposition, output,
+                    statistics, state, run, solver);
   }
 };
 
@@ -193,8 +211,7 @@ struct Scene {
   inline bool operator!=(const T& a, const T& b) { return !(a == b); }
 JAMFLOW_CONFIG_EQ(Scene::Particles)
 JAMFLOW_CONFIG_EQ(Scene::Contact)
-JAMFLOW_CONFIG_EQ(Scene::Repulsion)
-JAMFLOW_CONFIG_EQ(Scene::Attraction)
+JAMFLOW_CONFIG_EQ(Scene::Declared)
 JAMFLOW_CONFIG_EQ(Scene::Lubrication)
 JAMFLOW_CONFIG_EQ(Scene::Shear)
 JAMFLOW_CONFIG_EQ(Scene::Integrator)
@@ -221,12 +238,15 @@ class SceneError : public InputError {
 /// Reads, overrides and validates a scene file. Each override is "section.key=value"; the
 /// value is parsed as a TOML value, and a value that is not valid TOML is taken as a string
 /// (so shear.control=rate works). Relative particles.configuration paths are resolved
-/// against the directory of `path`. Throws SceneError.
-Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+/// against the directory of `path`. `schema`: the sections declared outside config (the
+/// force kinds', simulation::scene_schema()), parsed and checked like config's own.
+/// Throws SceneError (std::logic_error for a schema that clashes with config's sections or
+/// whose default is out of its range).
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides, const SceneSchema& schema);
 
 /// As load_scene, from TOML text; relative paths are resolved against base_dir.
-Scene scene_from_string(const std::string& toml_text, const std::vector<std::string>& overrides = {},
-                        const std::string& base_dir = ".");
+Scene scene_from_string(const std::string& toml_text, const std::vector<std::string>& overrides,
+                        const std::string& base_dir, const SceneSchema& schema);
 
 /// The scene as TOML text, every key written; load_scene of it gives an equal Scene.
 std::string to_toml(const Scene& scene);
@@ -250,9 +270,10 @@ struct KeyDescription {
   std::string type;           ///< "integer", "float", "boolean" or "string"
   std::string default_value;  ///< as TOML text, or "none" for a key without default
   std::string allowed;        ///< the text used after "allowed:" in error messages
+  std::string meaning;        ///< a declared key's "meaning (with unit)"; empty for config's own
 };
 
-/// Every key of every section, in the order of docs/scene-keys.md.
-const std::vector<KeyDescription>& scene_keys();
+/// Every key of every section (config's and the schema's), in the order of docs/scene-keys.md.
+std::vector<KeyDescription> scene_keys(const SceneSchema& schema);
 
 }  // namespace jamflow::config

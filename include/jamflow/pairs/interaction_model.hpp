@@ -3,7 +3,9 @@
 // (docs/conventions.md). Built once from the scene (simulation::model_from_scene); only the
 // contact stiffness changes during a run (stiffness control). What a scene lacks is switched
 // off here, and the pair loop skips it entirely (no attraction kernel at F_A = 0).
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "jamflow/interactions/conservative.hpp"
@@ -31,6 +33,11 @@ struct InteractionModel {
   interactions::AttractionParams attraction{};
   /// The force kinds of the run (pairs/kinds.hpp); a test may append its own.
   ForceKinds forces = standard_force_kinds();
+  /// The kinds' scene parameters, "<kind>.<key>" -> value (a boolean as 0 or 1), as
+  /// simulation::model_from_scene sets them; ForceKind::configure reads its own from here.
+  std::map<std::string, double> parameters;
+  /// parameters.at(name); throws std::logic_error naming it when absent.
+  double parameter(const std::string& name) const;
 
   bool has_attraction() const { return attraction.contact_force > 0.0; }
   /// Centre distance below which lubrication (and repulsion) act: reduced gap < cut-off.

@@ -24,6 +24,21 @@
 
 namespace jamflow::pairs {
 
+/// One scene parameter of a force kind, in the kind's section [<name>] of the scene
+/// (docs/interactions.md, "Scene parameters"): what the parser checks and docs/scene-keys.md
+/// shows. simulation::scene_schema hands these to config; pairs does not see the scene.
+struct KindParameter {
+  enum class Type { real, boolean };
+  std::string key;
+  Type type = Type::real;
+  double default_value = 0.0;  ///< a boolean as 0 or 1
+  std::string allowed;         ///< range of a real: "[a, b]", "(a, b]", "> a", ... (docs/scene-keys.md, "Rules")
+  std::string doc;             ///< one line: what it is
+  std::string unit;            ///< "a", "F0", "units of abar"; empty for a pure number or a boolean
+  /// The docs/scene-keys.md "meaning (with unit)" text: "<doc>, in <unit>".
+  std::string meaning() const { return unit.empty() ? doc : doc + ", in " + unit; }
+};
+
 /// A rate-independent pair force. Implementations are immutable (the registry shares them
 /// between copies of an InteractionModel); parameters come from the model or are members.
 class ForceKind {
@@ -50,6 +65,12 @@ class ForceKind {
   }
   /// The snapshot's /pairs/normal_force of the record: |F_i| by default.
   virtual double normal_force(const PairState& p, const interactions::PairForceTorque& f) const;
+  /// The kind's scene parameters, section [name()] (none by default). Their values reach the
+  /// model as InteractionModel::parameters["<name>.<key>"] before configure() is called.
+  virtual std::vector<KindParameter> parameters() const { return {}; }
+  /// Reads the kind's values from m.parameters into the model fields it uses (a kind that reads
+  /// m.parameters itself needs none).
+  virtual void configure(InteractionModel&) const {}
 };
 
 /// How a resistance kind's stress is attributed in the breakdown (docs/method.md section 8):
