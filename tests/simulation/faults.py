@@ -30,6 +30,8 @@ import subprocess
 import sys
 import time
 
+from run_folders import processes_naming, rows
+
 BASE = ["--set", "shear.strain=0.03", "--set", "output.data_interval=0.005",
         "--set", "output.checkpoint_interval=0.01", "--set", "output.snapshot_interval=0.01",
         "--set", "output.checkpoint_wall_seconds=0"]
@@ -84,14 +86,6 @@ class Case:
         return ok
 
 
-def rows(path):
-    try:
-        with open(path) as f:
-            return list(csv.reader(f))
-    except OSError:
-        return []
-
-
 def jamflow_lines(err):
     """stderr lines of jamflow itself (Open MPI adds banners of its own around an abort)."""
     return [ln for ln in err.splitlines() if ln.startswith("jamflow")]
@@ -99,16 +93,7 @@ def jamflow_lines(err):
 
 def leftover_ranks(run_dir):
     """Processes still running with run_dir on their command line (none may be left)."""
-    left = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/cmdline", "rb") as f:
-                    if run_dir.encode() in f.read():
-                        left.append(int(entry))
-            except OSError:
-                pass
-    return left
+    return processes_naming(run_dir)
 
 
 def kill_leftovers(run_dir):

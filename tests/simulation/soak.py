@@ -27,6 +27,8 @@ import subprocess
 import sys
 import time
 
+from run_folders import processes_naming, rows
+
 
 def parse():
     p = argparse.ArgumentParser()
@@ -47,19 +49,7 @@ def parse():
 
 def rank_pids(run_dir):
     """Processes whose executable is jamflow and whose command line names run_dir (the ranks)."""
-    pids = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                argv = f.read().split(b"\0")
-        except OSError:
-            continue
-        if argv and os.path.basename(argv[0].decode(errors="replace")).startswith("jamflow") and \
-                run_dir.encode() in b" ".join(argv):
-            pids.append(int(entry))
-    return sorted(pids)
+    return processes_naming(run_dir, "jamflow")
 
 
 def vmrss_kb(pid):
@@ -71,14 +61,6 @@ def vmrss_kb(pid):
     except OSError:
         pass
     return None
-
-
-def rows(path):
-    try:
-        with open(path) as f:
-            return list(csv.reader(f))
-    except OSError:
-        return []
 
 
 def keep_checkpoints(run_dir, saved):
