@@ -175,7 +175,7 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
   c.clocks.interval.steps = r.attribute_int64("interval_steps");
   c.clocks.interval.cg = r.attribute_int64("interval_cg");
   // Absent from checkpoints written before kn adapted between rows: the row interval's.
-  c.clocks.since_adaptation = c.clocks.interval;
+  c.clocks.since_adaptation = AdaptationWindow{c.clocks.interval.max_overlap, c.clocks.interval.steps};
   if (r.has_attribute("adaptation_steps")) {
     c.clocks.since_adaptation.max_overlap = r.attribute_double("adaptation_max_overlap");
     c.clocks.since_adaptation.steps = r.attribute_int64("adaptation_steps");

@@ -307,7 +307,7 @@ void Run::write_row() {
   if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive)
     adapt_stiffness(std::max(o.max_overlap, clocks_.since_adaptation.max_overlap));
   clocks_.interval = Interval{};
-  clocks_.since_adaptation = Interval{};
+  clocks_.since_adaptation = AdaptationWindow{};
   timings_.output += MPI_Wtime() - t0;
 }
 
@@ -327,7 +327,7 @@ void Run::adapt_stiffness_between_rows() {
   if (scene_.contact.stiffness != config::ContactStiffness::adaptive) return;
   if (clocks_.since_adaptation.steps < scene_.contact.adapt_steps) return;
   adapt_stiffness(clocks_.since_adaptation.max_overlap);
-  clocks_.since_adaptation = Interval{};
+  clocks_.since_adaptation = AdaptationWindow{};
 }
 
 void Run::checkpoint() {
@@ -416,7 +416,7 @@ int Run::loop() {
       mark_position();
       timings_.add(rep);
       clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
-      clocks_.since_adaptation.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
+      clocks_.since_adaptation.add_step(rep.max_overlap);
       adapt_stiffness_between_rows();
       detector_->record(state_.time, run_strain(), rep.rate_start);
       const double s_now = run_strain();

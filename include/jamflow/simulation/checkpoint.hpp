@@ -27,13 +27,23 @@ struct Interval {
   double mean_dt() const { return steps > 0 ? dt_sum / steps : 0.0; }
 };
 
+/// Steps and largest overlap since adaptive kn last adapted (docs/flow-states.md,
+/// "Contact stiffness").
+struct AdaptationWindow {
+  double max_overlap = 0.0;
+  long long steps = 0;
+  void add_step(double step_max_overlap) {
+    max_overlap = std::max(max_overlap, step_max_overlap);
+    ++steps;
+  }
+};
+
 struct Clocks {
   double next_output = 0.0, next_snapshot = 0.0, next_checkpoint = 0.0;
   long long snapshot_index = 0;
   Interval interval;
-  /// Steps and largest overlap since adaptive kn last adapted (docs/flow-states.md,
-  /// "Contact stiffness"): equal to `interval` unless a slow run adapted between rows.
-  Interval since_adaptation;
+  /// Equal to `interval`'s overlap and steps unless a slow run adapted between rows.
+  AdaptationWindow since_adaptation;
 };
 
 struct Checkpoint {
