@@ -23,6 +23,7 @@
 #include "jamflow/particles/lfdem_format.hpp"
 #include "jamflow/simulation/checkpoint.hpp"
 #include "jamflow/simulation/flow_state.hpp"
+#include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/solver_options.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
@@ -79,10 +80,9 @@ class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)
       : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
-        model_(pairs::InteractionModel::from_scene(scene_)), agreement_(comm, "jamflow run") {
+        model_(model_from_scene(scene_, opt_.extra_forces)), agreement_(comm, "jamflow run") {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
-    model_.forces.insert(model_.forces.end(), opt_.extra_forces.begin(), opt_.extra_forces.end());
     faults_ = FaultInjector::from_environment(rank_);
     apply_test_file_size_limit();
     if (faults_) agreement_.set_injector([this](Stage s, bool at_start) { faults_->at(s, at_start); });
@@ -178,14 +178,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   domain_.emplace(comm_, config.box, model_.pair_range(a_max, a_max), scene_.neighbour.skin,
                   scene_.decomposition.repartition_threshold);
   solver_.emplace(comm_, opt_.petsc_prefix, solver_options(scene_.solver));
-  dynamics::StepSettings st;
-  st.method = scene_.integrator.method;
-  st.disp_max = scene_.integrator.disp_max;
-  st.error_tol = scene_.integrator.error_tol;
-  st.max_dt = scene_.integrator.max_dt;
-  st.matrix_margin = scene_.neighbour.matrix_margin;
-  st.implicit_contacts = scene_.integrator.implicit_contacts;
-  integrator_.emplace(*domain_, *solver_, model_, st);
+  integrator_.emplace(*domain_, *solver_, model_, step_settings(scene_));
   integrator_->set_failure_agreement(&agreement_);
   if (scene_.decomposition.balance == config::Balance::time)
     integrator_->enable_time_balance(scene_.decomposition.balance_interval, scene_.decomposition.balance_threshold);
@@ -198,7 +191,7 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   c.jam_stress = scene_.state.jam_stress;
   c.saturation_ratio = scene_.state.saturation_ratio;
   c.min_rest_time = scene_.state.min_rest_time;
-  c.attraction = scene_.attraction.contact_force > 0.0;
+  c.attraction = model_.has_attraction();
   detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
 }
 
@@ -314,7 +307,7 @@ void Run::write_row() {
   if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive)
     adapt_stiffness(std::max(o.max_overlap, clocks_.since_adaptation.max_overlap));
   clocks_.interval = Interval{};
-  clocks_.since_adaptation = Interval{};
+  clocks_.since_adaptation = AdaptationWindow{};
   timings_.output += MPI_Wtime() - t0;
 }
 
@@ -334,7 +327,7 @@ void Run::adapt_stiffness_between_rows() {
   if (scene_.contact.stiffness != config::ContactStiffness::adaptive) return;
   if (clocks_.since_adaptation.steps < scene_.contact.adapt_steps) return;
   adapt_stiffness(clocks_.since_adaptation.max_overlap);
-  clocks_.since_adaptation = Interval{};
+  clocks_.since_adaptation = AdaptationWindow{};
 }
 
 void Run::checkpoint() {
@@ -423,7 +416,7 @@ int Run::loop() {
       mark_position();
       timings_.add(rep);
       clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
-      clocks_.since_adaptation.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
+      clocks_.since_adaptation.add_step(rep.max_overlap);
       adapt_stiffness_between_rows();
       detector_->record(state_.time, run_strain(), rep.rate_start);
       const double s_now = run_strain();
@@ -697,7 +690,7 @@ int run_scene(MPI_Comm comm, const config::Scene& scene, const RunOptions& optio
 }
 
 int restart_run(MPI_Comm comm, const std::string& dir, const RunOptions& options) {
-  const config::Scene scene = config::load_scene(dir + "/scene.toml");
+  const config::Scene scene = load_scene(dir + "/scene.toml", {}, options.extra_forces);
   RunOptions o = options;
   o.out_dir = dir;
   Run run(comm, scene, o);
