@@ -73,9 +73,10 @@ class Attraction final : public ForceKind {
   std::vector<KindParameter> parameters() const override {
     using T = KindParameter::Type;
     return {{"contact_force", T::real, 0.0, "[0, 100]", "attractive force at contact F_A (0 = no attraction)", "F0"},
-            {"smoothing", T::real, 0.1, "(0, 10]", "regularisation H of F_A(h) = A abar / (12 (h^2 + H^2))",
-             "units of abar"},
-            {"cutoff", T::real, 1.0, "(0, 10]", "surface-gap cut-off of the attraction", "units of abar"}};
+            {"smoothing", T::real, 0.1, "(0, 10]", "regularisation H of F_A(h) = A abar_h / (12 (h^2 + H^2))",
+             "units of abar_h, the harmonic mean radius (docs/method.md section 4.2)"},
+            {"cutoff", T::real, 1.0, "(0, 10]", "surface-gap cut-off of the attraction",
+             "units of abar_h (docs/method.md section 4.2)"}};
   }
   void configure(InteractionModel& m) const override {
     m.attraction.contact_force = m.parameter("attraction.contact_force");

@@ -36,7 +36,7 @@ inline Vec3 repulsion_force_on_i(double ai, double aj, double delta, double deby
 struct AttractionParams {
   double contact_force = 0.0;  ///< F_A of the paper: F_A(0)/F_R(0), >= 0 (0 switches the force off)
   double smoothing = 0.1;      ///< H / abar_h (paper: H = 0.1 abar_h), > 0
-  double cutoff = 0.5;         ///< cut-off surface gap h_c / abar_h, > 0
+  double cutoff = 1.0;         ///< cut-off surface gap h_c / abar_h, > 0 (the scene's default)
 };
 
 /// Throws std::invalid_argument naming the field and its allowed range.
