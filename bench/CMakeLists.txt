@@ -85,3 +85,8 @@ if(JAMFLOW_BUILD_TESTS)
   set_tests_properties(partition_study_smoke PROPERTIES LABELS unit TIMEOUT 120 ENVIRONMENT "${bench_env}"
                        PASS_REGULAR_EXPRESSION "\\| one-block \\| 500 / 0 \\|")
 endif()
+
+# ---- flow-state verdicts replayed on recorded step histories (issue 14, bench/results/verdict_cost/) ----
+add_executable(jamflow_replay_verdict replay_verdict.cpp)
+target_link_libraries(jamflow_replay_verdict PRIVATE jamflow::simulation CLI11::CLI11 fmt::fmt)
+target_link_libraries(jamflow_replay_verdict PRIVATE jamflow_warnings)

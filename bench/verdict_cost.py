@@ -2,14 +2,16 @@
 """CPU cost of a flow-state verdict (issue 14, target: an unyielded or shear-jammed verdict
 within 60 CPU s at N = 500), and that flowing states stay flowing.
 
-  python3 bench/verdict_cost.py --jamflow J --out DIR [--case NAME ...] [--list]
+  python3 bench/verdict_cost.py --jamflow J --out DIR [--case NAME ...] [--set KEY=VALUE ...] [--list]
 
 Every case is one `jamflow run scenes/validation.toml --set ...` on one rank from the scene's
 generated configuration (the hard_step_s100 case starts from hard_step_s0.1's final
 configuration: the stress step of bench/validation_states.sh). CPU seconds are the user +
 system time of the finished child process (resource.getrusage), so other load on the
-machine inflates them less than wall time. Writes DIR/verdict_cost.csv and prints a
-markdown table: case, expected and found state, end_reason, strain reached, steps, CPU s.
+machine inflates them less than wall time. `--set` adds scene overrides to every case (an
+option under study, e.g. integrator.max_dt=10). Writes DIR/verdict_cost.csv and prints a
+markdown table: case, expected and found state, end_reason, arrest_rule, strain and time
+reached, steps, CPU s.
 Exit 1 when a case ends in a state other than its expected one.
 """
 import argparse
@@ -39,8 +41,9 @@ CASES = {
 }
 
 
-def run_case(jamflow, work, name):
+def run_case(jamflow, work, name, extra=()):
     expected, strain, sets = CASES[name]
+    sets = list(sets) + list(extra)
     out = os.path.join(work, name)
     cmd = [jamflow, "run", SCENE, "--out", out, "--quiet", "--set", f"shear.strain={strain}"]
     for s in sets:
@@ -49,14 +52,15 @@ def run_case(jamflow, work, name):
     code = subprocess.call(cmd, stdin=subprocess.DEVNULL)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    row = {"case": name, "expected": expected, "state": f"exit {code}", "end_reason": "", "strain": "",
-           "steps": "", "cpu_seconds": f"{cpu:.1f}", "overrides": " ".join(sets).replace(work, "WORK")}
+    row = {"case": name, "expected": expected, "state": f"exit {code}", "end_reason": "", "arrest_rule": "",
+           "strain": "", "time": "", "steps": "", "cpu_seconds": f"{cpu:.1f}",
+           "overrides": " ".join(sets).replace(work, "WORK")}
     summary = os.path.join(out, "summary.json")
     if code == 0 and os.path.exists(summary):
         with open(summary) as f:
             s = json.load(f)
-        row.update(state=s["state"], end_reason=s.get("end_reason", ""), strain=f"{s['strain']:.4g}",
-                   steps=s["steps"])
+        row.update(state=s["state"], end_reason=s.get("end_reason", ""), arrest_rule=s.get("arrest_rule", ""),
+                   strain=f"{s['strain']:.4g}", time=f"{s['time']:.5g}", steps=s["steps"])
     return row
 
 
@@ -65,6 +69,7 @@ def main():
     ap.add_argument("--jamflow", default=os.path.join(ROOT, "build", "src", "cli", "jamflow"))
     ap.add_argument("--out", required=False)
     ap.add_argument("--case", nargs="+", choices=list(CASES), default=list(CASES))
+    ap.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE", help="extra overrides for every case")
     ap.add_argument("--list", action="store_true")
     args = ap.parse_args()
     if args.list:
@@ -77,10 +82,10 @@ def main():
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     rows = []
     for name in args.case:
-        row = run_case(args.jamflow, os.path.abspath(args.out), name)
+        row = run_case(args.jamflow, os.path.abspath(args.out), name, args.set)
         rows.append(row)
-        print(f"| {row['case']} | {row['expected']} | {row['state']} | {row['end_reason']} | {row['strain']} | "
-              f"{row['steps']} | {row['cpu_seconds']} |", flush=True)
+        print(f"| {row['case']} | {row['expected']} | {row['state']} | {row['end_reason']} | {row['arrest_rule']} | "
+              f"{row['strain']} | {row['time']} | {row['steps']} | {row['cpu_seconds']} |", flush=True)
     with open(os.path.join(args.out, "verdict_cost.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0].keys()), lineterminator="\n")
         w.writeheader()

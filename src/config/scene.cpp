@@ -445,7 +445,10 @@ std::vector<Field> make_fields() {
       .real("jam_stress", &S::State::jam_stress, ">= 0")
       .real("max_time", &S::State::max_time, "> 0")
       .real("saturation_ratio", &S::State::saturation_ratio, "[0, 1)")
-      .real("min_rest_time", &S::State::min_rest_time, ">= 0");
+      .real("min_rest_time", &S::State::min_rest_time, ">= 0")
+      .real("creep_ratio", &S::State::creep_ratio, "[0, 1)")
+      .integer("creep_intervals", &S::State::creep_intervals, "[3, 100]")
+      .real("creep_min_interval", &S::State::creep_min_interval, "> 0");
   section(f, "run", &S::run).real("wall_limit", &S::Run::wall_limit, ">= 0").boolean("quiet", &S::Run::quiet);
   section(f, "solver", &S::solver)
       .real("ksp_rtol", &S::Solver::ksp_rtol, "(0, 1)")

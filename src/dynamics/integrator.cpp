@@ -142,9 +142,13 @@ StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const
   // advected by more than disp_max in strain: dt <= disp_max / |rate|; the error cap; max_dt.
   StepSize size{settings_.max_dt, settings_.max_dt, StepLimit::max_dt, false};
   auto bound = [&size](double dt, StepLimit why) {
-    if (dt < size.unclipped) size = StepSize{dt, dt, why, false};
+    if (dt < size.unclipped) {
+      size.dt = size.unclipped = dt;
+      size.limit = why;
+    }
   };
   const double speed = std::max(global[0], global[1]);
+  size.max_speed = speed;
   if (speed > 0.0)
     bound(settings_.disp_max / speed, global[1] > global[0] ? StepLimit::sliding : StepLimit::displacement);
   if (rate > 0.0) bound(settings_.disp_max / rate, StepLimit::advection);
@@ -228,6 +232,7 @@ StepSize Integrator::step_size(const SimulationState& st, const StepStart& start
   rep.dt = size.dt;
   rep.limit = size.limit;
   rep.clipped = size.clipped;
+  rep.max_speed = size.max_speed;
   return size;
 }
 

@@ -121,6 +121,8 @@ class Run {
   /// Why the run ended (summary.json `end_reason`): "strain" (shear.strain completed),
   /// "target_error" (statistics.target_error reached), "arrested", or "max_time".
   std::string end_reason_;
+  std::string arrest_rule_;  ///< the arrest test that ended the run (summary.json `arrest_rule`), or ""
+
   std::vector<double> rank_loads_;  ///< rank 0: per rank owned, ghosts, phase seconds
 
   bool root() const { return rank_ == 0; }
@@ -198,6 +200,9 @@ void Run::build_engine(const Configuration& config, const std::vector<int>& owne
   c.jam_stress = scene_.state.jam_stress;
   c.saturation_ratio = scene_.state.saturation_ratio;
   c.min_rest_time = scene_.state.min_rest_time;
+  c.creep_ratio = scene_.state.creep_ratio;
+  c.creep_intervals = scene_.state.creep_intervals;
+  c.creep_min_interval = scene_.state.creep_min_interval;
   c.attraction = scene_.attraction.contact_force > 0.0;
   detector_.emplace(c, drive_.control == Control::stress ? drive_.target : 0.0);
 }
@@ -425,7 +430,7 @@ int Run::loop() {
       clocks_.interval.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
       clocks_.since_adaptation.add_step(rep.max_overlap, rep.dt, rep.cg_iterations);
       adapt_stiffness_between_rows();
-      detector_->record(state_.time, run_strain(), rep.rate_start);
+      detector_->record(state_.time, run_strain(), rep.rate_start, rep.max_speed);
       const double s_now = run_strain();
       if (s_now >= target - tol) {
         write_row();
@@ -469,6 +474,7 @@ int Run::loop() {
         if (detector_->arrested(0.0)) verdict = detector_->arrested(integrator_->observe(state_).frictional_fraction);
         if (verdict) {
           end_reason_ = "arrested";
+          arrest_rule_ = detector_->arrest_rule();
           write_row();
           break;
         }
@@ -651,6 +657,7 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                      {"meaning", state == FlowState::flowing ? "steady state after the transient"
                                                              : "approach to arrest, not a steady state"}};
   j["end_reason"] = end_reason_;
+  if (!arrest_rule_.empty()) j["arrest_rule"] = arrest_rule_;
   j["strain"] = run_strain();
   j["time"] = state_.time;
   j["steps"] = state_.step;

@@ -94,6 +94,9 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.state.max_time, 1e9);
   EXPECT_DOUBLE_EQ(s.state.saturation_ratio, 0.5);
   EXPECT_DOUBLE_EQ(s.state.min_rest_time, 50.0);
+  EXPECT_DOUBLE_EQ(s.state.creep_ratio, 0.5);
+  EXPECT_EQ(s.state.creep_intervals, 5);
+  EXPECT_DOUBLE_EQ(s.state.creep_min_interval, 1.0);
   EXPECT_DOUBLE_EQ(s.run.wall_limit, 0.0);
   EXPECT_FALSE(s.run.quiet);
   EXPECT_EQ(s.solver.preconditioner, Preconditioner::pbjacobi);

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include "jamflow/simulation/flow_state.hpp"
@@ -23,7 +25,9 @@ TEST(FlowState, SteadyFlowIsNeverArrested) {
 
 TEST(FlowState, DecayingRateIsArrestedOnceTheWindowHasPassed) {
   const double sigma = 0.05, window = 50.0 / sigma;  // 1000 time units
-  FlowStateDetector d(defaults(), sigma);
+  FlowStateCriteria c = defaults();
+  c.creep_ratio = 0.0;  // the window test alone (the creep test calls this decay early: below)
+  FlowStateDetector d(c, sigma);
   double strain = 0.0, t = 0.0;
   const double r0 = 1e-3;
   bool arrested_early = false;
@@ -37,6 +41,120 @@ TEST(FlowState, DecayingRateIsArrestedOnceTheWindowHasPassed) {
   auto v = d.arrested(0.0);
   ASSERT_TRUE(v.has_value());
   EXPECT_EQ(*v, FlowState::unyielded);  // low stress
+}
+
+template <class Rate>
+std::vector<FlowState> verdicts_along(const FlowStateCriteria& c, double sigma, double t_end, Rate rate_at);
+
+// --- The creep-decay test (docs/flow-states.md, "arrested, decaying creep") ---
+
+// Time and strain of the first verdict on a strain history gamma(t) sampled every dt, with
+// the largest non-affine speed speed(t); t < 0 when there is none before t_end.
+template <class Strain, class Speed>
+std::pair<double, double> first_verdict(const FlowStateCriteria& c, double sigma, double t_end, double dt,
+                                        Strain gamma, Speed speed, std::string* rule = nullptr) {
+  FlowStateDetector d(c, sigma);
+  for (double t = 0.0; t < t_end; t += dt) {
+    const double g = gamma(t), r = (gamma(t + dt) - g) / dt;
+    d.record(t, g, r, speed(t));
+    if (d.arrested(0.0)) {
+      if (rule) *rule = d.arrest_rule();
+      return {t, g};
+    }
+  }
+  return {-1.0, 0.0};
+}
+
+// Geometric creep, gamma = A (1 - exp(-t/tau)) with A = 0.03 and tau = 20, at 0.001 sigma0
+// (a window of 50,000 time units): the gains of every interval shrink by exp(-L/tau) and the
+// largest speed with them, so it is unyielded after a few tau, not a window, and the strain
+// still to come at the verdict is below rest_strain.
+TEST(FlowState, GeometricCreepIsUnyieldedLongBeforeTheWindow) {
+  const double A = 0.03, tau = 20.0, sigma = 0.001;
+  auto gamma = [&](double t) { return A * (1.0 - std::exp(-t / tau)); };
+  auto speed = [&](double t) { return 0.01 * std::exp(-t / tau); };
+  std::string rule;
+  const auto [t, g] = first_verdict(defaults(), sigma, 5000.0, 0.5, gamma, speed, &rule);
+  ASSERT_GT(t, 0.0);
+  EXPECT_EQ(rule, "creep");
+  EXPECT_LT(t, 15.0 * tau);
+  EXPECT_LT(A - g, defaults().rest_strain);
+  FlowStateCriteria off = defaults();
+  off.creep_ratio = 0.0;
+  EXPECT_LT(first_verdict(off, sigma, 5000.0, 0.5, gamma, speed).first, 0.0) << "the window test alone needs 50,000";
+}
+
+// A particle still speeding up somewhere (the largest speed of the last interval above that
+// of the first) is not coming to rest, however the strain looks.
+TEST(FlowState, GeometricCreepWithARisingLargestSpeedIsNotCalled) {
+  const double A = 0.03, tau = 20.0, sigma = 0.001;
+  auto gamma = [&](double t) { return A * (1.0 - std::exp(-t / tau)); };
+  auto rising = [&](double t) { return 1e-3 * (1.0 + t / 10.0); };
+  EXPECT_LT(first_verdict(defaults(), sigma, 2000.0, 0.5, gamma, rising).first, 0.0);
+}
+
+// Creep that never stops is never called by the creep test: Andrade creep B t^(1/3) and
+// logarithmic creep B ln(1 + t/t0), from the run's start and from an onset in mid-run (its
+// second gain ratio is at least log(3/2)/log(2) = 0.585 > creep_ratio, whatever the onset).
+// Their gains exceed rest_strain over the window, so the window test has no verdict either.
+TEST(FlowState, PowerLawAndLogarithmicCreepAreNeverCalledByTheCreepTest) {
+  const double sigma = 0.01;  // window 5000
+  const double B = 0.05;
+  auto none = [](double) { return 0.0; };
+  auto andrade = [&](double t) { return B * std::cbrt(t); };
+  auto logarithmic = [&](double t) { return B * std::log1p(t / 0.5); };
+  auto late_andrade = [&](double t) { return t < 300.0 ? 1e-5 * t : 3e-3 + B * std::cbrt(t - 300.0); };
+  for (double dt : {0.1, 0.7}) {
+    EXPECT_LT(first_verdict(defaults(), sigma, 4900.0, dt, andrade, none).first, 0.0) << dt;
+    EXPECT_LT(first_verdict(defaults(), sigma, 4900.0, dt, logarithmic, none).first, 0.0) << dt;
+    EXPECT_LT(first_verdict(defaults(), sigma, 4900.0, dt, late_andrade, none).first, 0.0) << dt;
+  }
+}
+
+// Steady flow with strong noise (the rate redrawn every `hold` time units from a log-normal
+// of width 1, i.e. a 2.7x spread: intermittent flow near jamming), at high and low stress:
+// never arrested, by any test, over thousands of intervals of every rung.
+TEST(FlowState, NoisySteadyFlowIsNeverArrested) {
+  struct Case {
+    double sigma, rate, hold, t_end;
+  };
+  for (const Case k : {Case{10.0, 0.013, 0.5, 600.0}, Case{10.0, 0.013, 3.0, 1500.0}, Case{0.1, 8e-4, 5.0, 8000.0},
+                       Case{3.0, 0.005, 1.0, 1500.0}}) {
+    std::uint64_t x = 12345;  // xorshift: a fixed, platform-independent sequence
+    auto uniform = [&x] {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+      return (static_cast<double>(x >> 11) + 0.5) / 9007199254740992.0;
+    };
+    FlowStateDetector d(defaults(), k.sigma);
+    double strain = 0.0, rate = k.rate, next_draw = 0.0;
+    bool called = false;
+    for (double t = 0.0; t < k.t_end; t += 0.05) {
+      if (t >= next_draw) {
+        const double z = std::sqrt(-2.0 * std::log(uniform())) * std::cos(6.283185307179586 * uniform());
+        rate = k.rate * std::exp(z - 0.5);
+        next_draw += k.hold;
+      }
+      strain += rate * 0.05;
+      d.record(t, strain, rate, 10.0 * rate);
+      if (d.arrested(0.9)) called = true;
+    }
+    EXPECT_FALSE(called) << "sigma " << k.sigma << " hold " << k.hold;
+  }
+}
+
+// A stall that decelerates exponentially (tau 3) from the flowing rate 0.012 to a creep at
+// 0.0008 with noise, for 30 time units, then flows again (the shape of phi 0.56, F_A 0.3,
+// 10 sigma0; bench/results/flow_curves_phi056_s7/): flowing.
+TEST(FlowState, DeceleratingStallThatFlowsAgainIsNotAnArrest) {
+  const double sigma = 10.0;
+  auto rate = [](double t) {
+    if (t < 20.0 || t > 60.0) return 0.012;
+    const double wobble = 1.0 + 0.5 * std::sin(1.3 * t);
+    return std::max(0.012 * std::exp(-(t - 20.0) / 3.0), 0.0008 * wobble);
+  };
+  EXPECT_TRUE(verdicts_along(defaults(), sigma, 150.0, rate).empty());
 }
 
 // Strain saturating exponentially, gamma = A (1 - exp(-t/tau)) with tau = window/3: over the
@@ -192,6 +310,41 @@ TEST(FlowState, ThirtyUnitCreepNearJammingIsNotAnArrest) {
   FlowStateCriteria old = defaults();
   old.min_rest_time = 10.0;
   EXPECT_TRUE(called_shear_jammed(verdicts_along(old, sigma, 150.0, creep)));
+}
+
+// A run continued from a checkpoint in mid-creep reaches the creep verdict at the same time
+// as one that ran through; a checkpoint of the older format (window samples only) restores
+// its window and starts the creep ladder afresh.
+TEST(FlowState, RestoredCreepHistoryGivesTheSameVerdictTime) {
+  const double A = 0.03, tau = 20.0, sigma = 0.001, dt = 0.5;
+  auto gamma = [&](double t) { return A * (1.0 - std::exp(-t / tau)); };
+  auto run = [&](double restore_at, bool old_format) {
+    FlowStateDetector a(defaults(), sigma);
+    for (double t = 0.0; t < 5000.0; t += dt) {
+      if (std::abs(t - restore_at) < 0.25 * dt) {
+        std::vector<double> saved = a.serialise();
+        if (old_format) {  // format 1: {have_initial, initial_rate, last_rate, last_time, last_strain, first_time, samples}
+          const std::size_t n = static_cast<std::size_t>(saved[6]);
+          std::vector<double> v1(saved.begin(), saved.begin() + 6);
+          v1[0] = saved[0] - 2.0;
+          v1.insert(v1.end(), saved.begin() + 7, saved.begin() + 7 + 2 * static_cast<std::ptrdiff_t>(n));
+          saved = v1;
+        }
+        FlowStateDetector b(defaults(), sigma);
+        b.restore(saved);
+        a = b;
+      }
+      a.record(t, gamma(t), A / tau * std::exp(-t / tau), 0.01 * std::exp(-t / tau));
+      if (a.arrested(0.0)) return t;
+    }
+    return -1.0;
+  };
+  const double through = run(-1.0, false);
+  ASSERT_GT(through, 0.0);
+  EXPECT_DOUBLE_EQ(run(60.0, false), through);
+  const double old = run(60.0, true);
+  EXPECT_GE(old, through);
+  EXPECT_GT(old, 0.0);
 }
 
 TEST(FlowState, SerialiseRestoreGivesTheSameVerdicts) {

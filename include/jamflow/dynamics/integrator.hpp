@@ -78,6 +78,7 @@ struct StepReport {
   bool restructured = false;            ///< the step ended with a new matrix structure (same list)
   StepLimit limit = StepLimit::max_dt;  ///< the rule that set this step's dt
   bool clipped = false;                 ///< dt shortened to hit an output point
+  double max_speed = 0.0;               ///< largest non-affine (or sliding) speed at the step's start, a per time unit
 };
 
 /// The step a rule chose, and the step it would have chosen without an output time to hit.
@@ -86,6 +87,7 @@ struct StepSize {
   double unclipped = 0.0;
   StepLimit limit = StepLimit::max_dt;  ///< the rule that set `unclipped`
   bool clipped = false;                 ///< shortened to land on an output point
+  double max_speed = 0.0;               ///< max(|u_na|, |v_slide|) the displacement rule saw
 };
 
 class Integrator {
