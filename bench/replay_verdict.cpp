@@ -10,8 +10,8 @@
 // (the study trace of bench/results/verdict_cost/trace.patch), or a rheology.csv (header
 // line starting with "strain,time,rate": rows of (strain, time, rate), no speed). Prints, per
 // file: the first step with a verdict, its time and strain, and the rule that gave it.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include <fstream>
 #include <sstream>

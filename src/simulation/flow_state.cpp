@@ -180,8 +180,9 @@ std::optional<FlowState> FlowStateDetector::arrested(double frictional_fraction)
 std::vector<double> FlowStateDetector::serialise() const {
   // Format 2 (d[0] = 2 + have_initial; format 1, of older checkpoints, had 0 or 1 there and
   // only the window samples after the header).
-  std::vector<double> d = {have_initial_ ? 3.0 : 2.0, initial_rate_, last_rate_, last_time_, last_strain_, first_time_,
-                           static_cast<double>(samples_.size())};
+  std::vector<double> d = {
+      have_initial_ ? 3.0 : 2.0,           initial_rate_, last_rate_, last_time_, last_strain_, first_time_,
+      static_cast<double>(samples_.size())};
   for (const auto& s : samples_) {
     d.push_back(s.first);
     d.push_back(s.second);

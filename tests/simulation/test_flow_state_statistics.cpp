@@ -51,8 +51,8 @@ std::vector<FlowState> verdicts_along(const FlowStateCriteria& c, double sigma, 
 // Time and strain of the first verdict on a strain history gamma(t) sampled every dt, with
 // the largest non-affine speed speed(t); t < 0 when there is none before t_end.
 template <class Strain, class Speed>
-std::pair<double, double> first_verdict(const FlowStateCriteria& c, double sigma, double t_end, double dt,
-                                        Strain gamma, Speed speed, std::string* rule = nullptr) {
+std::pair<double, double> first_verdict(const FlowStateCriteria& c, double sigma, double t_end, double dt, Strain gamma,
+                                        Speed speed, std::string* rule = nullptr) {
   FlowStateDetector d(c, sigma);
   for (double t = 0.0; t < t_end; t += dt) {
     const double g = gamma(t), r = (gamma(t + dt) - g) / dt;
@@ -323,7 +323,8 @@ TEST(FlowState, RestoredCreepHistoryGivesTheSameVerdictTime) {
     for (double t = 0.0; t < 5000.0; t += dt) {
       if (std::abs(t - restore_at) < 0.25 * dt) {
         std::vector<double> saved = a.serialise();
-        if (old_format) {  // format 1: {have_initial, initial_rate, last_rate, last_time, last_strain, first_time, samples}
+        if (old_format) {  // format 1: {have_initial, initial_rate, last_rate, last_time, last_strain, first_time,
+                           // samples}
           const std::size_t n = static_cast<std::size_t>(saved[6]);
           std::vector<double> v1(saved.begin(), saved.begin() + 6);
           v1[0] = saved[0] - 2.0;

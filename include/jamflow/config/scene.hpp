@@ -139,14 +139,14 @@ struct Scene {
     double rest_time = 50.0;
     double jam_stress = 10.0;  ///< sigma0
     double max_time = 1e9;
-    double saturation_ratio = 0.5;  ///< 0 disables the saturating-strain test
-    double min_rest_time = 50.0;    ///< floor of the arrest window, 6 pi eta0 a^2/F0
+    double saturation_ratio = 0.5;    ///< 0 disables the saturating-strain test
+    double min_rest_time = 50.0;      ///< floor of the arrest window, 6 pi eta0 a^2/F0
     double creep_ratio = 0.5;         ///< largest gain ratio of a decaying creep; 0 disables that test
     int creep_intervals = 5;          ///< successive intervals of the creep test
     double creep_min_interval = 1.0;  ///< shortest interval of the creep test, 6 pi eta0 a^2/F0
     auto tie() const {
-      return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time, saturation_ratio,
-                      min_rest_time, creep_ratio, creep_intervals, creep_min_interval);
+      return std::tie(rest_rate_fraction, rest_strain, rest_time, jam_stress, max_time, saturation_ratio, min_rest_time,
+                      creep_ratio, creep_intervals, creep_min_interval);
     }
   };
   struct Run {

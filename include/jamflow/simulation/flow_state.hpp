@@ -30,8 +30,8 @@ struct FlowStateCriteria {
   double rest_time = 50.0;
   double jam_stress = 10.0;
   double frictional_network_fraction = 0.5;
-  double saturation_ratio = 0.5;  ///< 0 disables the saturation test
-  double min_rest_time = 50.0;    ///< floor of the window, in time units 6 pi eta0 a^2/F0
+  double saturation_ratio = 0.5;    ///< 0 disables the saturation test
+  double min_rest_time = 50.0;      ///< floor of the window, in time units 6 pi eta0 a^2/F0
   double creep_ratio = 0.5;         ///< largest gain ratio of a decaying creep; 0 disables that test
   int creep_intervals = 5;          ///< successive intervals whose gains must decay (creep_intervals - 1 ratios)
   double creep_min_interval = 1.0;  ///< shortest interval of the creep test, time units
@@ -54,7 +54,8 @@ class FlowStateDetector {
   /// or "" (summary.json `arrest_rule`).
   std::string arrest_rule() const;
 
-  /// Samples (time, strain) kept for the window, and the initial rate: checkpointed.
+  /// Samples (time, strain) kept for the window, the creep ladder's grid points and the
+  /// initial rate: checkpointed (format 2; restore() also reads the older format 1).
   std::vector<double> serialise() const;
   void restore(const std::vector<double>& data);
 
@@ -76,15 +77,15 @@ class FlowStateDetector {
   /// (interpolated between records), and the largest speed seen in each interval.
   struct CreepLevel {
     double length = 0.0;
-    double next = 0.0;       ///< the next grid time
-    double speed = 0.0;      ///< largest max_speed so far in the current interval
+    double next = 0.0;   ///< the next grid time
+    double speed = 0.0;  ///< largest max_speed so far in the current interval
     struct Point {
       double time, strain, speed;  ///< speed: the largest in the interval that ends here
     };
     std::deque<Point> points;  ///< the last creep_intervals + 1 grid points
   };
   std::vector<CreepLevel> levels_;
-  void start_levels(double t0, double g0);      ///< the ladder from creep_min_interval up to the window, from (t0, g0)
+  void start_levels(double t0, double g0);  ///< the ladder from creep_min_interval up to the window, from (t0, g0)
   void advance_levels(double time, double strain, double max_speed);
   bool creep_decayed(const CreepLevel& l) const;  ///< the decay test on one rung
   bool creep_decaying() const;                    ///< on any rung
