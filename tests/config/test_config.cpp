@@ -104,6 +104,9 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.state.max_time, 1e9);
   EXPECT_DOUBLE_EQ(s.state.saturation_ratio, 0.5);
   EXPECT_DOUBLE_EQ(s.state.min_rest_time, 50.0);
+  EXPECT_DOUBLE_EQ(s.state.creep_ratio, 0.5);
+  EXPECT_EQ(s.state.creep_intervals, 5);
+  EXPECT_DOUBLE_EQ(s.state.creep_min_interval, 1.0);
   EXPECT_DOUBLE_EQ(s.run.wall_limit, 0.0);
   EXPECT_FALSE(s.run.quiet);
   EXPECT_EQ(s.solver.preconditioner, Preconditioner::pbjacobi);
@@ -596,7 +599,9 @@ TEST(SceneDocs, DocsAgreeWithParser) {
     EXPECT_EQ(it->second.type, key.type) << name;
     EXPECT_EQ(it->second.allowed, key.allowed) << name;
     // A declared key's meaning is the force kind's own text (pairs::KindParameter::meaning).
-    if (!key.meaning.empty()) EXPECT_EQ(it->second.meaning, key.meaning) << name;
+    if (!key.meaning.empty()) {
+      EXPECT_EQ(it->second.meaning, key.meaning) << name;
+    }
     expect_same_default(name, it->second.default_value, key.default_value);
   }
   EXPECT_EQ(doc.size(), parser.size());
