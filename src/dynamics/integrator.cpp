@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace jamflow::dynamics {
@@ -12,14 +13,21 @@ namespace {
 /// (unwrapped) height y_eff.
 Vec3 displacement(const Vec3& u, double rate, double y_eff, double dt) { return (u + Vec3{rate * y_eff, 0, 0}) * dt; }
 
-/// Collective, so that every rank throws together (a lone throw would leave the others
-/// waiting in the next collective call).
-void check_finite(MPI_Comm comm, const Motion& m, std::size_t n_owned) {
-  int bad = 0, any = 0;
-  for (std::size_t i = 0; i < n_owned && !bad; ++i)
-    if (!std::isfinite(m.u[i].x + m.u[i].y + m.u[i].z + m.w[i].x + m.w[i].y + m.w[i].z)) bad = 1;
+/// The first owned particle whose velocity is not finite, described; "" if none.
+std::string non_finite_velocity(const Motion& m, const ParticleStore& s) {
+  for (std::size_t i = 0; i < s.n_owned; ++i)
+    if (!std::isfinite(m.u[i].x + m.u[i].y + m.u[i].z + m.w[i].x + m.w[i].y + m.w[i].z))
+      return "velocity solve: the velocity of particle " + std::to_string(s.gid[i]) + " is not finite";
+  return {};
+}
+
+/// Outside a stage agreement: collective, so that every rank throws together (a lone throw
+/// would leave the others waiting in the next collective call).
+void check_finite(MPI_Comm comm, const Motion& m, const ParticleStore& s) {
+  const std::string why = non_finite_velocity(m, s);
+  int bad = why.empty() ? 0 : 1, any = 0;
   MPI_Allreduce(&bad, &any, 1, MPI_INT, MPI_MAX, comm);
-  if (any) throw RunFailure("velocity solve produced NaN/Inf velocities");
+  if (any) throw RunFailure(why.empty() ? "velocity solve produced NaN/Inf velocities on another rank" : why);
 }
 
 std::vector<Vec3> surface_velocities(const std::vector<pairs::PairState>& p, const ParticleStore& s, const Motion& m) {
@@ -195,10 +203,17 @@ std::vector<pairs::PairState> Integrator::start_pairs(const SimulationState& st,
 
 Motion Integrator::velocities(const SimulationState& st, const std::vector<pairs::PairState>& p,
                               const ShearDrive& drive, stress::StressBreakdown* breakdown, StepReport& rep) {
+  // With an agreement the check is local, inside the stage: the line names the rank whose
+  // velocities are not finite (every rank alike after a solve that spread a NaN: no rank).
   const Motion m = parallel::guarded(agreement_, parallel::Stage::solve, [&] {
-    return solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+    Motion r = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
+    if (agreement_ == nullptr) return r;
+    if (agreement_->inject_nan(parallel::Stage::solve) && !r.u.empty())
+      r.u[0].x = std::numeric_limits<double>::quiet_NaN();  // test-only (fault_injection.hpp)
+    if (const std::string why = non_finite_velocity(r, st.particles); !why.empty()) throw RunFailure(why);
+    return r;
   });
-  check_finite(domain_.comm(), m, st.particles.n_owned);
+  if (agreement_ == nullptr) check_finite(domain_.comm(), m, st.particles);
   rep.cg_iterations += m.cg_iterations;
   rep.seconds_assembly += m.seconds_assembly;
   rep.seconds_local += m.seconds_local;
@@ -391,7 +406,7 @@ Motion Integrator::evaluate(const SimulationState& st, const ShearDrive& drive, 
   // The output sees the dynamics' own force balance, implicit share included.
   pairs::add_implicit_spring_share(p, model_, implicit_share(st));
   Motion m = solver_.solve(domain_, st.particles, p, st.contacts, model_, drive, st.le.box().volume(), breakdown);
-  check_finite(domain_.comm(), m, st.particles.n_owned);
+  check_finite(domain_.comm(), m, st.particles);
   return m;
 }
 

@@ -13,6 +13,22 @@ namespace jamflow::dynamics {
 
 namespace {
 
+/// The first owned particle whose force density (any term) is not finite, described; "" if
+/// none. A local check, so that the stage agreement names the rank where a NaN appears
+/// before the global solve spreads it to every rank (docs/architecture.md, "Failure protocol").
+std::string non_finite_force(const ParticleStore& s, const pairs::ForceTerms& f) {
+  auto first_bad = [&](const std::vector<double>& v, const std::string& name) -> std::string {
+    for (std::size_t k = 0; k < v.size(); ++k)
+      if (!std::isfinite(v[k]))
+        return "the " + name + " force on particle " + std::to_string(s.gid[k / 6]) + " is not finite (" +
+               std::to_string(v[k]) + ")";
+    return {};
+  };
+  std::string why = first_bad(f.flow, "flow-driven");
+  for (std::size_t t = 0; t < f.forces.size() && why.empty(); ++t) why = first_bad(f.forces[t], f.names[t]);
+  return why;
+}
+
 /// Solution (6 per owned particle) -> Vec3 arrays over owned + ghost particles.
 struct Field {
   std::vector<Vec3> u, w;
@@ -188,7 +204,11 @@ Motion VelocitySolver::solve(const Domain& d, const ParticleStore& s, const std:
   // Local work only: a failure here is agreed on before the collective assembly.
   const pairs::ForceTerms f = parallel::guarded(agreement_, parallel::Stage::assembly, [&] {
     assembler_.fill(s, ps, m.drag);
-    return pairs::evaluate_forces(s, ps, contacts, m);
+    pairs::ForceTerms terms = pairs::evaluate_forces(s, ps, contacts, m);
+    if (agreement_ != nullptr && agreement_->inject_nan(parallel::Stage::assembly) && !terms.flow.empty())
+      terms.flow[0] = std::numeric_limits<double>::quiet_NaN();  // test-only (fault_injection.hpp)
+    if (const std::string why = non_finite_force(s, terms); !why.empty()) throw RunFailure(why);
+    return terms;
   });
   mo.seconds_local = MPI_Wtime() - t0;
   assembler_.submit(matrix_);

@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <hdf5.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -67,9 +68,23 @@ std::string innermost_hdf5_message() {
 /// while reading, a damaged or foreign file, which is bad input (InputError).
 enum class Side { write, read };
 
+/// "; N bytes free on its filesystem" for a failed write: HDF5 and Open MPI's MPI-IO report a
+/// full disk only as "file write failed" (the errno stays inside Open MPI), so the line says
+/// what the filesystem holds at the failure.
+std::string free_space_note(const std::string& file) {
+  std::string dir = std::filesystem::path(file).parent_path().string();
+  if (dir.empty()) dir = ".";
+  struct statvfs fs {};
+  if (::statvfs(dir.c_str(), &fs) != 0) return {};
+  const unsigned long long bytes = static_cast<unsigned long long>(fs.f_bavail) * fs.f_frsize;
+  return "; " + std::to_string(bytes) + " bytes free on its filesystem";
+}
+
 [[noreturn]] void hdf5_failure(Side side, const std::string& file, const std::string& what) {
   const std::string inner = innermost_hdf5_message();
-  const std::string message = "HDF5 file '" + file + "': " + what + (inner.empty() ? "" : " (HDF5: " + inner + ")");
+  const std::string note = side == Side::write ? free_space_note(file) : std::string();
+  const std::string message = "HDF5 file '" + file + "': " + what +
+                              (inner.empty() && note.empty() ? "" : " (HDF5: " + inner + note + ")");
   if (side == Side::read) throw InputError(message);
   throw std::runtime_error(message);
 }
@@ -296,13 +311,40 @@ void set_hdf5_error_printing(bool on) {
 
 // ------------------------------------------------------------------------------- H5Writer
 
+namespace {
+
+/// Room kept free for the close (docs/output-formats.md, "Full disk"): HDF5 writes its
+/// metadata (and small raw data it gathered) at H5Fclose; if that fails, HDF5 1.10 keeps a
+/// half-closed file that crashes MPI_Finalize (SIGSEGV in H5F__close_cb). So rank 0 holds this
+/// many allocated bytes in `<name>.tmp.room` from before the file is created until just before
+/// it is closed, when it gives them back: the close then has room even if the disk filled up
+/// in the meantime. (The file's metadata is a few kB, whatever the particle count.)
+constexpr off_t kCloseReserve = 64 * 1024;
+
+/// Rank 0: extends `scratch` to `bytes` allocated bytes (posix_fallocate), then truncates it
+/// to `keep` (the rest is freed again). "" or why not.
+std::string allocate_then_keep(const std::string& scratch, std::uint64_t bytes, off_t keep) {
+  const int fd = ::open(scratch.c_str(), O_WRONLY | O_CREAT, 0600);
+  if (fd < 0) return std::strerror(errno);
+  const int e = ::posix_fallocate(fd, 0, static_cast<off_t>(std::max<std::uint64_t>(bytes, 1)));
+  const int t = ::ftruncate(fd, keep) == 0 ? 0 : errno;
+  ::close(fd);
+  if (e != 0) return std::strerror(e);
+  if (t != 0) return std::strerror(t);
+  return {};
+}
+
+}  // namespace
+
 H5Writer::H5Writer(MPI_Comm comm, std::string path, std::function<void()> before_write)
     : path_(std::move(path)), before_write_(std::move(before_write)) {
   MPI_Comm_dup(comm, &comm_);
   try {
     this->before_write();
+    reserve(static_cast<std::uint64_t>(kCloseReserve));  // before any HDF5 file exists
     state_ = open_state(comm_, path_ + ".tmp", /*create=*/true);
   } catch (...) {
+    release_reserve();
     MPI_Comm_free(&comm_);
     throw;
   }
@@ -310,10 +352,13 @@ H5Writer::H5Writer(MPI_Comm comm, std::string path, std::function<void()> before
 
 H5Writer::~H5Writer() {
   if (!committed_) {
-    // Interrupted write: drop the temporary, keep whatever sits under the final name.
+    // Interrupted write: drop the temporary, keep whatever sits under the final name. The
+    // reserve goes first, so that HDF5's flush at the close has room.
+    release_reserve();
     close_file();
     if (comm_rank(comm_) == 0) std::remove((path_ + ".tmp").c_str());
   }
+  release_reserve();
   MPI_Comm_free(&comm_);
 }
 
@@ -330,26 +375,15 @@ bool H5Writer::close_file_checked() {
   return ok;
 }
 
-void H5Writer::check_room(std::uint64_t bytes) {
-  if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
-  before_write();
+void H5Writer::reserve(std::uint64_t bytes) {
   int ok = 1;
   std::string why;
   if (comm_rank(comm_) == 0) {
-    const std::string scratch = path_ + ".tmp.room";
-    const int fd = ::open(scratch.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (fd < 0) {
-      ok = 0;
-      why = std::strerror(errno);
-    } else {
-      const int e = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
-      if (e != 0) {
-        ok = 0;
-        why = std::strerror(e);
-      }
-      ::close(fd);
-      std::remove(scratch.c_str());
-    }
+    // On top of the reserve already held (none before the file's creation).
+    const std::uint64_t held = reserve_path_.empty() ? 0 : static_cast<std::uint64_t>(kCloseReserve);
+    reserve_path_ = path_ + ".tmp.room";
+    why = allocate_then_keep(reserve_path_, held + bytes, kCloseReserve);
+    ok = why.empty() ? 1 : 0;
   }
   MPI_Bcast(&ok, 1, MPI_INT, 0, comm_);
   if (!ok)
@@ -357,9 +391,22 @@ void H5Writer::check_room(std::uint64_t bytes) {
                              " bytes: " + (why.empty() ? "(on rank 0)" : why));
 }
 
+void H5Writer::release_reserve() {
+  if (reserve_path_.empty()) return;
+  std::remove(reserve_path_.c_str());
+  reserve_path_.clear();
+}
+
+void H5Writer::check_room(std::uint64_t bytes) {
+  if (!state_) throw std::logic_error("H5Writer: '" + path_ + "' is closed");
+  before_write();
+  reserve(bytes);
+}
+
 void H5Writer::close() {
   if (committed_) throw std::logic_error("H5Writer::close: '" + path_ + "' already closed");
   before_write();
+  release_reserve();
   const bool closed = close_file_checked();
   // Every rank has closed the file before it appears under its name, and only if all did.
   if (!all_true(comm_, closed)) {
@@ -383,6 +430,7 @@ void H5Writer::close() {
 }
 
 void H5Writer::close_without_commit_for_testing() {
+  release_reserve();
   close_file();
   MPI_Barrier(comm_);
   committed_ = true;

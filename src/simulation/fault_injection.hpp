@@ -11,6 +11,13 @@
 //          in them and the failing rank stops all after the agreement timeout (MPI_Abort);
 //   kill@K SIGKILL this process at the K-th HDF5 write call of the stage's file (output:
 //          snapshot; checkpoint: checkpoint.h5), as a kill -9 or a power cut in mid-write.
+//   nan    (assembly, solve) make one value of this rank's result NaN: the force on its first
+//          owned particle (assembly), its velocity (solve); the stage's finiteness check must
+//          find it, as a NaN from a bug or a blow-up on one rank.
+//   fill@K (output, checkpoint) at the K-th HDF5 write call of the stage's file, fill the
+//          filesystem of the run's folder (a file 'test_disk_filler' there, written until the
+//          kernel answers ENOSPC), as another program filling the disk in mid-write; refused
+//          on a filesystem larger than 64 MiB (tests mount a small tmpfs for it).
 // Unset: no injection at all. Read once, when the run starts; nothing else reads it.
 //
 //   JAMFLOW_TEST_FILE_SIZE_LIMIT=BYTES
@@ -33,8 +40,8 @@ class FaultInjector {
  public:
   /// The fault named by JAMFLOW_INJECT_FAULT for this rank, if any (std::invalid_argument
   /// for a malformed value).
-  static std::optional<FaultInjector> from_environment(int rank);
-  static FaultInjector parse(const std::string& spec, int rank);
+  static std::optional<FaultInjector> from_environment(int rank, const std::string& out_dir);
+  static FaultInjector parse(const std::string& spec, int rank, const std::string& out_dir = ".");
 
   void set_step(long long step) { step_ = step; }
   /// Called by the failure agreement at the start and at the end of each stage.
@@ -42,16 +49,20 @@ class FaultInjector {
   /// For the HDF5 writer of the current stage s: a hook called before each write call that
   /// kills this process at the K-th one; empty unless a kill fault is due now.
   std::function<void()> write_hook(parallel::Stage s);
+  /// For a stage that can corrupt its result (FailureAgreement::inject_nan): true once, when
+  /// a nan fault is due now in stage s.
+  bool nan_due(parallel::Stage s);
 
  private:
-  enum class Action { none, throw_late, throw_early, kill };
+  enum class Action { none, throw_late, throw_early, kill, nan, fill };
   std::string spec_;
+  std::string out_dir_;  ///< the run's folder (fill@K fills its filesystem)
   parallel::Stage stage_ = parallel::Stage::step;
   bool mine_ = false;           ///< the fault is for this rank
   bool by_occurrence_ = false;  ///< WHEN = #N
   long long when_ = 0;
   Action action_ = Action::none;
-  int kill_at_ = 0;
+  int kill_at_ = 0;  ///< K of kill@K or fill@K
   long long step_ = 0;
   long long occurrences_ = 0;
   bool due_ = false;    ///< the current occurrence of stage_ is the one

@@ -83,9 +83,12 @@ class Run {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
     model_.forces.insert(model_.forces.end(), opt_.extra_forces.begin(), opt_.extra_forces.end());
-    faults_ = FaultInjector::from_environment(rank_);
+    faults_ = FaultInjector::from_environment(rank_, opt_.out_dir);
     apply_test_file_size_limit();
-    if (faults_) agreement_.set_injector([this](Stage s, bool at_start) { faults_->at(s, at_start); });
+    if (faults_) {
+      agreement_.set_injector([this](Stage s, bool at_start) { faults_->at(s, at_start); });
+      agreement_.set_nan_injector([this](Stage s) { return faults_->nan_due(s); });
+    }
     // A rank that must stop every rank alone (docs/architecture.md, "Failure protocol") leaves
     // failure.json too.
     agreement_.set_last_words([this](const std::string& line, Stage s) { write_failure(line, s, rank_); });

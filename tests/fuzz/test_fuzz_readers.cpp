@@ -4,12 +4,15 @@
 // refused with jamflow::InputError whose message is one line: never a crash, never another
 // exception type (std::stod's std::invalid_argument, nlohmann's type_error, ...), never a
 // hang. Fixed seed and fixed counts, so every run feeds the same inputs (a few seconds).
+// JAMFLOW_FUZZ_SCALE=M (by hand, e.g. under the sanitizers: docs/testing.md, "Sanitizers")
+// multiplies every count by M: the same inputs first, then (M - 1) times as many new ones.
 //
 // A failing input is written to the test's temporary directory and its path printed, so that
 // it can be replayed by hand.
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +44,19 @@ std::string read_text(const fs::path& p) {
   s << in.rdbuf();
   EXPECT_FALSE(s.str().empty()) << "seed file missing or empty: " << p;
   return s.str();
+}
+
+/// count times JAMFLOW_FUZZ_SCALE (an integer >= 1; unset: 1).
+int scaled(int count) {
+  const char* v = std::getenv("JAMFLOW_FUZZ_SCALE");
+  if (v == nullptr || *v == '\0') return count;
+  char* end = nullptr;
+  const long m = std::strtol(v, &end, 10);
+  if (*end != '\0' || m < 1 || m > 100000) {
+    ADD_FAILURE() << "JAMFLOW_FUZZ_SCALE='" << v << "': expected an integer from 1 to 100000";
+    return count;
+  }
+  return static_cast<int>(count * m);
 }
 
 // ------------------------------------------------------------------------------ mutations
@@ -232,7 +248,7 @@ TEST(FuzzReaders, SceneFiles) {
                                           read_text(kSource / "scenes" / "cohesive.toml"),
                                           read_text(kSource / "scenes" / "validation.toml"),
                                           read_text(fixtures / "with_configuration.toml")};
-  const int count = 4000;
+  const int count = scaled(4000);
   const Tally t = fuzz("scene", seeds, count, 17,
                        [&](const std::string& text) { config::scene_from_string(text, {}, fixtures.string()); });
   expect_both_outcomes(t, count);
@@ -244,7 +260,7 @@ TEST(FuzzReaders, SceneOverrides) {
   const std::vector<std::string> seeds = {"shear.stress=5\nparticles.count=200\ncontact.kn=1e4\n",
                                           "shear.control=rate\nshear.rate=0.5\nsolver.petsc_options=-ksp_type cg\n",
                                           "particles.volume_fraction=0.5\nattraction.contact_force=0.3\n"};
-  const int count = 2000;
+  const int count = scaled(2000);
   const Tally t = fuzz("override", seeds, count, 18, [&](const std::string& list) {
     std::vector<std::string> overrides;
     std::istringstream in(list);
@@ -264,7 +280,7 @@ TEST(FuzzReaders, LfdemConfigurations) {
       "5.5 4.25 7.75 1\n"
       "8.125 8.5 1.5 1\n"
       "3.0 7.0 6.5 1.3999999999999999\n"};
-  const int count = 3000;
+  const int count = scaled(3000);
   const Tally t = fuzz("lfdem", seeds, count, 19, [](const std::string& text) {
     std::istringstream in(text);
     read_lfdem_configuration(in, "fuzz.dat");
@@ -279,7 +295,7 @@ TEST(FuzzReaders, CampaignFiles) {
   const std::vector<std::string> seeds = {read_text(dir / "quick.toml"), read_text(dir / "flowcurve_phi056_FA0.3.toml"),
                                           read_text(dir / "finite_size_phi056.toml"),
                                           read_text(dir / "states_phi060_FA0.91.toml")};
-  const int count = 1500;
+  const int count = scaled(1500);
   const Tally t = fuzz("campaign", seeds, count, 20, [&](const std::string& text) {
     const campaign::CampaignSpec spec = campaign::campaign_from_string(text, (dir / "fuzz.toml").string());
     std::size_t points = 1;
@@ -295,7 +311,7 @@ TEST(FuzzReaders, FlowTables) {
   const std::vector<std::string> seeds = {read_text(kSource / "bench" / "results" / "fit_FA0" / "table.csv"),
                                           read_text(kSource / "bench" / "results" / "flow_curves_phi056" /
                                                     "flow_curves_phi056.csv")};
-  const int count = 3000;
+  const int count = scaled(3000);
   const Tally t = fuzz("table", seeds, count, 21, [](const std::string& text) {
     std::istringstream in(text);
     model::read_flow_table(in, "fuzz.csv");
@@ -308,7 +324,7 @@ TEST(FuzzReaders, FitJson) {
   const fs::path fits = kSource / "bench" / "results" / "fit_FA0";
   const std::vector<std::string> seeds = {read_text(fits / "fit.json"), read_text(fits / "FA0.3_four_phi" / "fit.json"),
                                           read_text(fits / "FA0.3_three_phi" / "fit.json")};
-  const int count = 3000;
+  const int count = scaled(3000);
   const Tally t = fuzz("fit_json", seeds, count, 22, [](const std::string& text) {
     std::istringstream in(text);
     model::read_fit_json(in, "fuzz.json");
@@ -321,7 +337,7 @@ TEST(FuzzReaders, RunSummaries) {
   const std::vector<std::string> seeds = {read_text(runs / "phi056_FA03_s1" / "summary.json"),
                                           read_text(runs / "phi058_FA0_s50" / "summary.json"),
                                           read_text(runs / "phi056_FA03_s0.01" / "summary.json")};
-  const int count = 2000;
+  const int count = scaled(2000);
   const Tally t = fuzz("summary", seeds, count, 23, [](const std::string& text) {
     std::istringstream in(text);
     model::read_run_summary(in, "fuzz/summary.json", "fuzz");
@@ -344,7 +360,7 @@ TEST(FuzzReaders, RheologyTablesOfARestart) {
     seed += line + "\n";
   }
   const std::string path = ::testing::TempDir() + "jamflow_fuzz_rheology.csv";
-  const int count = 2000;
+  const int count = scaled(2000);
   const Tally t = fuzz("rheology", {seed}, count, 24, [&](const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;
     const auto table = io::AtomicCsvTable::resume(path, header, 0.01 + 1e-12);

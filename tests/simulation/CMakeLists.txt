@@ -49,6 +49,14 @@ foreach(np 1 2)
                    ${MPIEXEC_EXECUTABLE} ${np} disk)
   set_tests_properties(fault_disk_full_np${np} PROPERTIES TIMEOUT 300 PROCESSORS ${np}
                        ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "mpi")
+  # A real ENOSPC inside HDF5: the run's folder on a small tmpfs, filled in mid-write. Needs
+  # root and unshare -m for the mount; skipped (exit 77) where the machine does not allow it.
+  add_test(NAME fault_enospc_np${np}
+           COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/faults.py $<TARGET_FILE:jamflow>
+                   ${PROJECT_SOURCE_DIR}/scenes/default.toml ${CMAKE_CURRENT_BINARY_DIR}/fault_enospc_np${np}
+                   ${MPIEXEC_EXECUTABLE} ${np} enospc)
+  set_tests_properties(fault_enospc_np${np} PROPERTIES TIMEOUT 300 PROCESSORS ${np} SKIP_RETURN_CODE 77
+                       ENVIRONMENT "${JAMFLOW_MPI_TEST_ENV}" LABELS "mpi")
   add_test(NAME fault_kill_sweep_np${np}
            COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/faults.py $<TARGET_FILE:jamflow>
                    ${PROJECT_SOURCE_DIR}/scenes/default.toml ${CMAKE_CURRENT_BINARY_DIR}/fault_kill_sweep_np${np}

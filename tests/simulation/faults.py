@@ -7,7 +7,8 @@ SUITE
   stages  one rank fails (JAMFLOW_INJECT_FAULT) in pair evaluation, assembly, solve, output and
           checkpoint, at the end of the stage's local work (the ranks agree) and once before
           the solve's collective calls (the failing rank stops all after the agreement
-          timeout): every rank exits within 60 s, exit 3, one line naming the failing rank and
+          timeout), and a NaN force (assembly) or velocity (solve) on one rank
+          (ACTION nan): every rank exits within 60 s, exit 3, one line naming the failing rank and
           the stage, failure.json, no summary.json, no temporary or half-written output, and
           the last good checkpoint restarts to the uninterrupted run's rows.
   kills   SIGKILL of one rank at the K-th HDF5 write call (--kills, default 1..40 until a K
@@ -18,6 +19,13 @@ SUITE
           one that the first rheology.csv row of a restart, exceed: exit 3 with the reason
           ('File too large'), the last checkpoint byte for byte unchanged, no temporary left,
           and the restart without the limit equals the uninterrupted run.
+  enospc  a real full disk: the run's folder on a 4 MiB tmpfs (mounted in a private mount
+          namespace: root and unshare -m needed, else the test is skipped, exit 77) that
+          fill@K fills up to ENOSPC at the K-th HDF5 write call of a checkpoint or a snapshot
+          of a restart (before the creation, the room check, a dataset): exit 3, one line
+          saying the disk is full ('No space left on device' or '0 bytes free'), no crash,
+          the last checkpoint byte for byte unchanged, no temporary and no half-written file
+          left, and with room again the restart equals the uninterrupted run.
 Rows are compared bitwise on 1 rank and to 1e-9 relative on more.
 """
 import argparse
@@ -41,7 +49,7 @@ def parse():
     for name in ("jamflow", "scene", "work", "mpiexec"):
         p.add_argument(name)
     p.add_argument("ranks", type=int)
-    p.add_argument("suite", choices=["stages", "kills", "disk"])
+    p.add_argument("suite", choices=["stages", "kills", "disk", "enospc"])
     p.add_argument("--kills", default="")
     p.add_argument("--csv", default=None)
     return p.parse_args()
@@ -178,12 +186,14 @@ def straight_run(case, name, extra=()):
 
 def stages(case):
     a = case.a
-    # A malformed switch is bad input: one line, exit 2, nothing run.
-    d = os.path.join(a.work, "bad_switch")
-    code, _, err, _ = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE, {"JAMFLOW_INJECT_FAULT": "pairs:x:1"})
-    lines = jamflow_lines(err)
-    case.check(code == 2 and len(lines) == 1 and "JAMFLOW_INJECT_FAULT" in lines[0],
-               f"malformed JAMFLOW_INJECT_FAULT: exit {code}, {err.strip()[-300:]}")
+    # A malformed switch (also an action in a stage that has no such action) is bad input:
+    # one line, exit 2, nothing run.
+    for bad in ("pairs:x:1", "output:0:40:nan", "solve:0:40:fill@3"):
+        d = os.path.join(a.work, "bad_switch")
+        code, _, err, _ = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE, {"JAMFLOW_INJECT_FAULT": bad})
+        lines = jamflow_lines(err)
+        case.check(code == 2 and len(lines) == 1 and "JAMFLOW_INJECT_FAULT" in lines[0],
+                   f"malformed JAMFLOW_INJECT_FAULT={bad}: exit {code}, {err.strip()[-300:]}")
     reference = straight_run(case, "straight")
     last = a.ranks - 1
     # (spec, failing rank, stage named, restart checked): steps after the first checkpoint
@@ -198,7 +208,11 @@ def stages(case):
              # assembly's agreement, which meets the failing rank's; in the checkpoint it is the
              # writer's MPI_Comm_dup, so the failing rank stops all after the timeout.
              (f"solve:{last}:40:early", last, "solve", False),
-             (f"checkpoint:{last}:#2:early", last, "checkpoint", True)]
+             (f"checkpoint:{last}:#2:early", last, "checkpoint", True),
+             # A NaN force (assembly) or velocity (solve) on one rank: found by that rank's
+             # finiteness check before the global solve spreads it, so the line names it.
+             (f"assembly:{last}:40:nan", last, "assembly", True),
+             (f"solve:{last}:40:nan", last, "solve", False)]
     for spec, rank, stage, restart in specs:
         d = os.path.join(a.work, "fault_" + spec.replace(":", "_").replace("#", "n"))
         code, out, err, wall = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE,
@@ -211,8 +225,10 @@ def stages(case):
         case.check(not left, f"{spec}: ranks left running: {left}")
         case.check(len(lines) == 1, f"{spec}: {len(lines)} jamflow lines on stderr, expected 1: {err.strip()[-500:]}")
         if lines:
-            case.check(f"rank {rank} failed" in lines[0] and f"({stage})" in lines[0] and "injected fault" in lines[0],
-                       f"{spec}: the line does not name rank {rank} and stage {stage}: {lines[0]}")
+            # A thrown fault says so; an injected NaN must be found as any NaN is ("not finite").
+            why = "is not finite" if spec.endswith(":nan") else "injected fault"
+            case.check(f"rank {rank} failed" in lines[0] and f"({stage})" in lines[0] and why in lines[0],
+                       f"{spec}: the line does not name rank {rank}, stage {stage} and '{why}': {lines[0]}")
         case.check(os.path.exists(os.path.join(d, "failure.json")), f"{spec}: no failure.json")
         case.check(not os.path.exists(os.path.join(d, "summary.json")), f"{spec}: summary.json written")
         case.check(os.path.exists(os.path.join(d, "checkpoint.h5")), f"{spec}: no checkpoint kept")
@@ -260,6 +276,22 @@ def kill_points(case):
             w.writerows(table)
 
 
+def first_part(case, d, extra, what):
+    """A run to strain 0.015 in d (its first checkpoint at 0.01), made restartable to 0.03:
+    the checkpoint's hash, or None if it failed."""
+    code, _, err, _ = case.run(["run", case.a.scene, "--out", d, "--quiet"] + BASE + extra +
+                               ["--set", "shear.strain=0.015"])
+    if not case.check(code == 0 and os.path.exists(os.path.join(d, "checkpoint.h5")),
+                      f"{what}: the first part failed (exit {code}): {err.strip()[-300:]}"):
+        return None
+    for name in ("summary.json", "timings.json", "final_configuration.dat"):
+        os.remove(os.path.join(d, name))
+    scene = os.path.join(d, "scene.toml")
+    text = open(scene).read().replace("strain = 0.015", "strain = 0.03")
+    open(scene, "w").write(text)
+    return sha(os.path.join(d, "checkpoint.h5"))
+
+
 def disk_full(case):
     a = case.a
     extra = ["--set", "output.snapshot_interval=0"]
@@ -267,17 +299,9 @@ def disk_full(case):
     for what, limit in (("checkpoint", 8192), ("rheology", 512)):
         d = os.path.join(a.work, f"full_{what}")
         # The first checkpoint (strain 0.01) without a limit: the run stops at strain 0.015.
-        code, _, err, _ = case.run(["run", a.scene, "--out", d, "--quiet"] + BASE + extra +
-                                   ["--set", "shear.strain=0.015"])
-        if not case.check(code == 0 and os.path.exists(os.path.join(d, "checkpoint.h5")),
-                          f"{what}: the first part failed (exit {code}): {err.strip()[-300:]}"):
+        before = first_part(case, d, extra, what)
+        if before is None:
             continue
-        for name in ("summary.json", "timings.json", "final_configuration.dat"):
-            os.remove(os.path.join(d, name))
-        scene = os.path.join(d, "scene.toml")
-        text = open(scene).read().replace("strain = 0.015", "strain = 0.03")
-        open(scene, "w").write(text)
-        before = sha(os.path.join(d, "checkpoint.h5"))
         # Restart under the limit: the second checkpoint (14 kB at N = 100) or the first row fails.
         code, _, err, wall = case.run(["run", "--restart", d, "--quiet"], limit_bytes=limit, timeout=90)
         kill_leftovers(d)
@@ -293,13 +317,103 @@ def disk_full(case):
         restart_equals(case, d, reference, f"{what} after the limit")
 
 
+SKIP = 77  # CTest SKIP_RETURN_CODE of fault_enospc_np*: the machine does not allow the mount
+FILLER = "test_disk_filler"  # written by JAMFLOW_INJECT_FAULT=...:fill@K in the run's folder
+# fill@K points (found with the kill sweep's numbering, bench/results/kill_during_write/):
+# K = 1 fills the disk before the file's creation (the close's reserve cannot be allocated),
+# 2 before the room check, 3 before the first dataset, which HDF5 writes at once (checkpoint:
+# /particles/position; snapshot: particles/gid); a later dataset of a snapshot (12: pairs).
+# Those must fail with exit 3. At N = 100 the later datasets of a checkpoint are small, and
+# HDF5 keeps them until the close, which has room from the reserve (docs/output-formats.md,
+# "Full disk"): checkpoint K = 12 may finish the run (then its rows must be the
+# uninterrupted run's) or fail like the others.
+FILL_POINTS = {"checkpoint": ((1, True), (2, True), (3, True), (12, False)),
+               "snapshot": ((3, True), (12, True))}
+FULL = ("No space left on device", "0 bytes free on its filesystem")
+
+
+def skip(why):
+    print("SKIP:", why)
+    sys.exit(SKIP)
+
+
+def enter_private_mount_namespace():
+    """Re-runs this script in a private mount namespace (unshare -m), so that the tmpfs it
+    mounts vanishes with it, whatever ends it (a CTest timeout included); skips the test where
+    the machine does not allow it."""
+    if os.environ.get("JAMFLOW_FAULTS_NAMESPACE") == "1":
+        return
+    unshare = shutil.which("unshare")
+    if os.geteuid() != 0 or unshare is None:
+        skip("a real full disk needs root and unshare(1) to mount a small tmpfs")
+    command = [unshare, "--mount", "--propagation", "private"]
+    probe = subprocess.run(command + ["true"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        skip(f"mounting is not permitted here (unshare --mount: {probe.stderr.strip()})")
+    env = dict(os.environ, JAMFLOW_FAULTS_NAMESPACE="1")
+    sys.exit(subprocess.run(command + [sys.executable] + sys.argv, env=env).returncode)
+
+
+def mount_small_disk(path):
+    os.makedirs(path)
+    p = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", path], capture_output=True, text=True)
+    if p.returncode != 0:
+        skip(f"cannot mount a tmpfs: {p.stderr.strip()}")
+
+
+def enospc(case):
+    """The filesystem of the run's folder (a 4 MiB tmpfs) is filled (fill@K: up to the
+    kernel's ENOSPC) at the K-th HDF5 write call of a checkpoint or a snapshot of a restart."""
+    a = case.a
+    disk = os.path.join(a.work, "disk")
+    mount_small_disk(disk)
+    no_snapshots = ["--set", "output.snapshot_interval=0"]
+    references = {"checkpoint": straight_run(case, "straight_no_snapshots", no_snapshots),
+                  "snapshot": straight_run(case, "straight")}
+    last = a.ranks - 1
+    for target, spec_of, extra in (("checkpoint", lambda k: f"checkpoint:{last}:30:fill@{k}", no_snapshots),
+                                   ("snapshot", lambda k: f"output:{last}:30:fill@{k}", [])):
+        for k, must_fail in FILL_POINTS[target]:
+            spec = spec_of(k)
+            d = os.path.join(disk, f"{target}_k{k}")
+            before = first_part(case, d, extra, spec)
+            if before is None:
+                continue
+            code, _, err, wall = case.run(["run", "--restart", d, "--quiet"], {"JAMFLOW_INJECT_FAULT": spec},
+                                          timeout=90)
+            kill_leftovers(d)
+            lines = jamflow_lines(err)
+            print(f"{spec}: exit {code} after {wall:.1f} s: {lines}")
+            case.check(os.path.exists(os.path.join(d, FILLER)), f"{spec}: the disk was not filled")
+            if code == 0 and not must_fail:
+                # The close's reserve carried the write: a whole run, as the uninterrupted one.
+                complete_outputs(case, d)
+                same_rows(case, references[target], d, spec + " (finished)")
+                shutil.rmtree(d)
+                continue
+            case.check(code == 3, f"{spec}: exit {code}, expected 3")
+            case.check(len(lines) == 1 and any(reason in lines[0] for reason in FULL),
+                       f"{spec}: expected one line saying the disk is full: {err.strip()[-500:]}")
+            case.check(sha(os.path.join(d, "checkpoint.h5")) == before, f"{spec}: the last checkpoint changed")
+            case.check(not os.path.exists(os.path.join(d, "summary.json")), f"{spec}: summary.json written")
+            complete_outputs(case, d)
+            # Room again: the last good checkpoint restarts to the uninterrupted run.
+            os.remove(os.path.join(d, FILLER))
+            if os.path.exists(os.path.join(d, "failure.json")):
+                os.remove(os.path.join(d, "failure.json"))
+            restart_equals(case, d, references[target], spec)
+            shutil.rmtree(d)  # room for the next case
+
+
 def main():
     a = parse()
+    if a.suite == "enospc":
+        enter_private_mount_namespace()
     shutil.rmtree(a.work, ignore_errors=True)
     os.makedirs(a.work)
     a.work = os.path.abspath(a.work)
     case = Case(a)
-    {"stages": stages, "kills": kill_points, "disk": disk_full}[a.suite](case)
+    {"stages": stages, "kills": kill_points, "disk": disk_full, "enospc": enospc}[a.suite](case)
     if case.failures:
         sys.exit(f"{len(case.failures)} failure(s): " + " | ".join(case.failures[:8]))
     print("all passed")

@@ -60,9 +60,11 @@ class H5Writer {
   void attribute(const std::string& name, const std::string& value, const std::string& object = "/");
 
   /// Collective: checks that `bytes` more can be written next to the file (rank 0 allocates
-  /// them in a scratch file and deletes it: a full disk, a quota or a file-size limit fails
-  /// here, as a clean std::runtime_error on every rank). Without it such a failure comes in
-  /// HDF5's metadata flush at close, after which HDF5 1.10 crashes at MPI_Finalize.
+  /// them in a scratch file and frees them again: a full disk, a quota or a file-size limit
+  /// fails here, as a clean std::runtime_error on every rank). Whatever fills the disk later
+  /// makes a dataset write fail (agreed, as above); the close always has room, because rank 0
+  /// keeps a small reserve allocated from the creation until the close (h5_file.cpp,
+  /// kCloseReserve): a failed H5Fclose would crash HDF5 1.10 at MPI_Finalize.
   void check_room(std::uint64_t bytes);
   /// Closes the file and renames the temporary to the final path (collective).
   void close();
@@ -79,6 +81,10 @@ class H5Writer {
   void concat_impl(const std::string& name, const T* values, std::size_t n_local_rows, int ncols);
   void close_file();
   bool close_file_checked();  ///< this rank's H5Fclose succeeded
+  /// Collective: rank 0 allocates `bytes` in `<path>.tmp.room`, next to the reserve it may
+  /// hold, and keeps the close's reserve (throws on every rank if they cannot be allocated).
+  void reserve(std::uint64_t bytes);
+  void release_reserve();  ///< rank 0: gives the reserve back (no-op elsewhere and when none)
 
   void before_write() const {
     if (before_write_) before_write_();
@@ -89,6 +95,7 @@ class H5Writer {
   std::unique_ptr<H5State> state_;
   bool committed_ = false;
   std::function<void()> before_write_;
+  std::string reserve_path_;  ///< rank 0, while it holds the close's reserve
 };
 
 /// Opens an existing file read-only on every rank of `comm`. Reads are collective and

@@ -61,6 +61,11 @@ class FailureAgreement {
   /// (at_start) and at the end of every stage on this rank; it throws to simulate a failure
   /// of this rank there (at the start: before the stage's collective calls).
   void set_injector(std::function<void(Stage, bool at_start)> injector) { injector_ = std::move(injector); }
+  /// Test-only, as set_injector: asked by a stage that can corrupt its own result (assembly:
+  /// a force, solve: a velocity) whether to make one value of this rank NaN now. The stage's
+  /// own finiteness check must then catch it like a real NaN.
+  void set_nan_injector(std::function<bool(Stage)> injector) { nan_injector_ = std::move(injector); }
+  bool inject_nan(Stage s) const { return nan_injector_ && nan_injector_(s); }
   /// What the failing rank does before MPI_Abort (the run's failure.json).
   void set_last_words(std::function<void(const std::string& line, Stage s)> f) { last_words_ = std::move(f); }
 
@@ -89,6 +94,7 @@ class FailureAgreement {
   long long step_ = 0;
   double strain_ = 0.0;
   std::function<void(Stage, bool)> injector_;
+  std::function<bool(Stage)> nan_injector_;
   std::function<void(const std::string&, Stage)> last_words_;
 };
 
