@@ -12,13 +12,15 @@
 
 #include <toml++/toml.h>
 
+#include "jamflow/config/one_line.hpp"
+
 namespace jamflow::campaign {
 namespace fs = std::filesystem;
 
 namespace {
 
 [[noreturn]] void fail(const std::string& where, const std::string& problem, const std::string& allowed) {
-  throw CampaignError("campaign: " + where + ": " + problem + "; allowed: " + allowed);
+  throw CampaignError(config::one_line("campaign: " + where + ": " + problem + "; allowed: " + allowed));
 }
 
 std::string describe(const toml::node& node) {

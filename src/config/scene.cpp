@@ -20,6 +20,7 @@
 
 #include <toml++/toml.h>
 
+#include "jamflow/config/one_line.hpp"
 #include "range.hpp"
 
 namespace jamflow::config {
@@ -98,7 +99,7 @@ namespace {
 // ----------------------------------------------------------------------------------------
 
 [[noreturn]] void fail(const std::string& key, const std::string& problem, const std::string& allowed) {
-  throw SceneError("scene: " + key + ": " + problem + "; allowed: " + allowed);
+  throw SceneError(one_line("scene: " + key + ": " + problem + "; allowed: " + allowed));
 }
 
 /// A string as a one-line TOML basic string (JSON's escapes are a subset of TOML's).

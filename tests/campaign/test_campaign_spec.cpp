@@ -110,6 +110,15 @@ TEST(CampaignSpec, InvalidAxisKeyIsOneLineNamingTheKey) {
   EXPECT_NE(e.find("allowed"), std::string::npos) << e;
 }
 
+TEST(CampaignSpec, AKeyWithControlCharactersIsStillOneLine) {
+  // Found by the fuzz pass at 10x its CI count under ASan (bench/results/sanitizer_fast_suite/):
+  // a quoted key holding a newline was echoed verbatim, making a two-line message.
+  const std::string e = error_of("newlinekey", "[sweep]\n\"particles.volume_fracti\\n\\r\\u0001\" = [0.5]\n");
+  EXPECT_EQ(e.find_first_of("\n\r\x01"), std::string::npos) << e;
+  EXPECT_NE(e.find("'particles.volume_fracti\\n\\r\\x01'"), std::string::npos) << e;
+  EXPECT_NE(e.find("not a scene key"), std::string::npos) << e;
+}
+
 TEST(CampaignSpec, InvalidValuesAreCaughtByValidatingEveryPoint) {
   const std::string e = error_of("badvalue", "[sweep]\n\"particles.volume_fraction\" = [0.56, 0.70]\n");
   EXPECT_NE(e.find("phi0.7"), std::string::npos) << e;                     // the point

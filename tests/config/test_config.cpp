@@ -485,6 +485,17 @@ TEST(SceneFileErrors, MissingConfigurationFile) {
                      "' does not exist; allowed: \"\" (generate) or an existing file");
 }
 
+TEST(SceneFileErrors, AFileNameWithControlCharactersIsStillOneLine) {
+  // Found by the fuzz pass at 10x its CI count under ASan (bench/results/sanitizer_fast_suite/):
+  // the name was echoed verbatim, newline included.
+  const std::string got = error_of([] {
+    scene_from_string("[particles]\nconfiguration = \"tiny_configurati\\n.dat\"\n[shear]\nstress = 1\n", {},
+                      kFixtures.string());
+  });
+  EXPECT_EQ(got.find('\n'), std::string::npos) << got;
+  EXPECT_NE(got.find("tiny_configurati\\n.dat' does not exist"), std::string::npos) << got;
+}
+
 TEST(SceneFileErrors, MissingSceneFile) {
   const std::string path = (kFixtures / "no_such_scene.toml").string();
   EXPECT_EQ(error_of([&] { load_scene(path); }), "scene: cannot read '" + path + "': No such file or directory");
