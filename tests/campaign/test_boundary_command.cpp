@@ -151,7 +151,10 @@ TEST(BoundaryCommand, FlowingProbesContinueFromTheNearestLowerFlowingOne) {
   EXPECT_NE(start_line(log, "11.6_seed1").find("--continue-from " + (c->out / "probes" / "7.5_seed1").string()),
             std::string::npos)
       << read_text(log);
-  for (const auto& p : report_of(*c)["probes"])
+  // A named report: ranging over a member of the temporary read freed memory (ASan,
+  // bench/results/sanitizer_fast_suite/).
+  const auto report = report_of(*c);
+  for (const auto& p : report["probes"])
     if (p["folder"] == "probes/17.8_seed1") {
       EXPECT_EQ(p["continued_from"], "probes/3.16_seed1");
     }
