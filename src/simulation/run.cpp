@@ -662,7 +662,6 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["kn_final"] = model_.contact.kn;
   j["scene"] = config::to_json(scene_);
   j["version"] = opt_.version;
-  io::write_file_atomically(paths_.summary(), j.dump(2) + "\n");
   nlohmann::json t = {{"steps", timings_.steps},
                       {"cg_iterations", timings_.cg_iterations},
                       {"rebuilds", timings_.rebuilds},
@@ -684,6 +683,10 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"ranks", size_}};
   t.update(rank_loads_json());
   io::write_file_atomically(paths_.timings(), t.dump(2) + "\n");
+  // summary.json last: its presence is what marks a run finished (the campaign runner and
+  // `jamflow boundary` skip a point that has it, docs/output-formats.md), so a write that fails
+  // before it (a full disk) leaves the point to be restarted, not counted done.
+  io::write_file_atomically(paths_.summary(), j.dump(2) + "\n");
   if (!opt_.quiet && !scene_.run.quiet)
     fmt::print(
         "{}: stress {:g} sigma0, rate {:.4g} +- {:.2g}, eta_r {:.4g} +- {:.2g}, {} steps, {:.1f} s on {} rank(s)"
