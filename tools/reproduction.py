@@ -18,8 +18,8 @@ paper's figures and verdicts from the collected table.
 runs/reproduction/<part>/<point>/ to docs/reproduction/points/<part>/<point>/ (small files,
 committed), then writes docs/reproduction/flow_curves.csv: `jamflow collect`'s columns
 (docs/output-formats.md) with run_dir relative to the repository, plus what each point cost
-and why it ended (seed, strain, steps, wall_seconds, cpu_seconds_per_strain, end_reason,
-version) and eta_r's error from its autocorrelation time with the decorrelation strain
+and why it ended (seed, strain, steps, wall_seconds of the whole run and its basis wall_basis,
+cpu_seconds_per_strain, end_reason, version) and eta_r's error from its autocorrelation time with the decorrelation strain
 (eta_r_err_correlated, decorrelation_strain; docs/flow-states.md "Correlated errors"). The figures and verdicts are made from that table alone.
 
 `figures` draws every figure of the paper the table can feed (Figs. 1-4, S1-S3, S5, S6, S8, S9 in the
@@ -55,7 +55,7 @@ PARTS = ["r1_phi056", "r6_seeds", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_
 RUNS = os.path.join(ROOT, "runs", "reproduction")
 DOCS = os.path.join(ROOT, "docs", "reproduction")
 EXTRA = ["seed", "strain", "steps", "wall_seconds", "cpu_seconds_per_strain", "end_reason", "version",
-         "eta_r_err_correlated", "decorrelation_strain"]
+         "eta_r_err_correlated", "decorrelation_strain", "wall_basis"]
 
 
 def default_jamflow():
@@ -95,10 +95,26 @@ def correlated_error(summary, point):
     return float(r["rel_err_tau"]) * summary["eta_r"]["mean"], float(r["gamma_c"])
 
 
+def run_wall_seconds(summary, timings):
+    """(wall seconds of the whole run, basis). summary.json's wall_seconds is the last segment's
+    alone (docs/output-formats.md): a point continued with --restart spent more. `total`: the
+    engine's own sum over its segments; `segment`: a run of one segment (its steps are all the
+    run's); `extrapolated`: an older resumed run, whose last segment's seconds per step are
+    scaled to all its steps (an estimate; blank when the segment took no step)."""
+    total = summary.get("wall_seconds_total")
+    if isinstance(total, (int, float)):
+        return float(total), "total"
+    wall = float(summary.get("wall_seconds", 0.0))
+    steps, segment_steps = summary.get("steps", 0), timings.get("steps", 0)
+    if not segment_steps or segment_steps >= steps:
+        return wall, "segment"
+    return wall * steps / segment_steps, "extrapolated"
+
+
 def extra_columns(summary, timings, point):
     ranks = summary.get("ranks", 1)
     strain = summary.get("strain", 0.0)
-    wall = summary.get("wall_seconds", 0.0)
+    wall, basis = run_wall_seconds(summary, timings)
     return {
         "seed": summary["scene"]["particles"]["seed"],
         "strain": f"{strain:.6g}",
@@ -108,6 +124,7 @@ def extra_columns(summary, timings, point):
         "cpu_seconds_per_strain": f"{ranks * wall / strain:.1f}" if strain > 0 else "",
         "end_reason": summary.get("end_reason", ""),
         "version": summary.get("version", ""),
+        "wall_basis": basis,
         **dict(zip(("eta_r_err_correlated", "decorrelation_strain"),
                    (f"{v:.6g}" if v != "" else "" for v in correlated_error(summary, point)))),
     }

@@ -69,6 +69,7 @@ void check_scalars(const std::string& path, const Checkpoint& c) {
   finite("next_snapshot", c.clocks.next_snapshot);
   finite("next_checkpoint", c.clocks.next_checkpoint);
   finite("adaptation_max_overlap", c.clocks.since_adaptation.max_overlap);
+  finite("wall_seconds", c.clocks.earlier_wall_seconds);
   if (!(std::isfinite(c.kn) && c.kn > 0.0)) refuse(path, "attribute kn = " + std::to_string(c.kn) + " is not > 0");
   if (c.ranks < 1) refuse(path, "attribute ranks = " + std::to_string(c.ranks) + " is not >= 1");
   if (c.step < 0 || c.clocks.snapshot_index < 0 || c.clocks.interval.steps < 0 || c.clocks.since_adaptation.steps < 0)
@@ -134,6 +135,8 @@ void write_checkpoint(MPI_Comm comm, const std::string& path, const dynamics::Si
   w.attribute("interval_cg", static_cast<std::int64_t>(clocks.interval.cg));
   w.attribute("adaptation_max_overlap", clocks.since_adaptation.max_overlap);
   w.attribute("adaptation_steps", static_cast<std::int64_t>(clocks.since_adaptation.steps));
+  w.attribute("wall_seconds", clocks.earlier_wall_seconds);
+  w.attribute("segments", static_cast<std::int64_t>(clocks.earlier_segments));
   w.attribute("format", std::string("jamflow-checkpoint-1"));
   w.close();
 }
@@ -180,6 +183,9 @@ Checkpoint read_checkpoint(MPI_Comm comm, const std::string& path) {
     c.clocks.since_adaptation.max_overlap = r.attribute_double("adaptation_max_overlap");
     c.clocks.since_adaptation.steps = r.attribute_int64("adaptation_steps");
   }
+  // Absent from checkpoints written before a run's cost was carried across restarts: unknown.
+  c.clocks.earlier_wall_seconds = r.has_attribute("wall_seconds") ? r.attribute_double("wall_seconds") : -1.0;
+  c.clocks.earlier_segments = r.has_attribute("segments") ? r.attribute_int64("segments") : -1;
   check_scalars(path, c);
   check_contacts(path, c);
   const std::string problem = implausibility(c.configuration, [](std::size_t k) {

@@ -158,6 +158,18 @@ class Run {
   nlohmann::json dt_limits_json() const;   ///< steps per rule that set dt (this run's steps)
   void progress(bool force);
   double elapsed() const { return MPI_Wtime() - wall_start_; }
+  /// The clocks as a checkpoint written now records them: this segment's wall seconds (rank
+  /// 0's, so that every rank writes the same attribute) added to the earlier ones, if known.
+  Clocks clocks_through_now() const {
+    double now = elapsed();
+    MPI_Bcast(&now, 1, MPI_DOUBLE, 0, comm_);
+    Clocks c = clocks_;
+    if (c.earlier_segments >= 0 && c.earlier_wall_seconds >= 0.0) {
+      c.earlier_wall_seconds += now;
+      c.earlier_segments += 1;
+    }
+    return c;
+  }
   /// Strain of this run: the box's cumulative strain (which fixes the Lees-Edwards shift of
   /// the starting configuration) minus its value at the start.
   double run_strain() const { return state_.le.strain() - strain_start_; }
@@ -346,8 +358,8 @@ void Run::checkpoint() {
   // The writer agrees on every write (io::H5Writer): a failure ends on all ranks together,
   // with the previous checkpoint still under its name.
   agreement_.run(Stage::checkpoint, [&] {
-    write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn, clocks_,
-                     detector_->serialise(), strain_start_, write_hook(Stage::checkpoint));
+    write_checkpoint(comm_, paths_.checkpoint(), state_, domain_->decomposition(), model_.contact.kn,
+                     clocks_through_now(), detector_->serialise(), strain_start_, write_hook(Stage::checkpoint));
   });
   last_checkpoint_wall_ = elapsed();
 }
@@ -658,6 +670,11 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
   j["time"] = state_.time;
   j["steps"] = state_.step;
   j["wall_seconds"] = timings_.total;
+  // What the whole run cost, over all its segments (null where an old checkpoint did not say).
+  const bool cost_known = clocks_.earlier_segments >= 0 && clocks_.earlier_wall_seconds >= 0.0;
+  j["wall_seconds_total"] = cost_known ? nlohmann::json(clocks_.earlier_wall_seconds + timings_.total)
+                                       : nlohmann::json();
+  j["segments"] = cost_known ? nlohmann::json(clocks_.earlier_segments + 1) : nlohmann::json();
   j["ranks"] = size_;
   j["kn_final"] = model_.contact.kn;
   j["scene"] = config::to_json(scene_);

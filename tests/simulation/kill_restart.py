@@ -5,6 +5,7 @@ uninterrupted run: bitwise on 1 rank, to solver tolerance on more.
 usage: kill_restart.py JAMFLOW SCENE RANKS WORKDIR [MPIEXEC]
 """
 import csv
+import json
 import os
 import shutil
 import signal
@@ -70,3 +71,18 @@ else:
     if worst > 1e-5:
         sys.exit(f"restarted run differs by {worst:.3g} relative")
     print(f"agree to {worst:.2g} relative over {len(a) - 1} rows")
+
+# What the run cost (docs/output-formats.md, summary.json): the uninterrupted run is one segment
+# whose total is its own wall time; the restarted one is two, and its total adds the killed
+# segment's seconds up to its checkpoint to the restart's own.
+sa = json.load(open(os.path.join(straight, "summary.json")))
+sb = json.load(open(os.path.join(killed, "summary.json")))
+if sa["segments"] != 1 or sa["wall_seconds_total"] != sa["wall_seconds"]:
+    sys.exit(f"uninterrupted run: segments {sa['segments']}, total {sa['wall_seconds_total']} s, "
+             f"own {sa['wall_seconds']} s")
+if sb["segments"] != 2 or not sb["wall_seconds_total"] > sb["wall_seconds"]:
+    sys.exit(f"restarted run: segments {sb['segments']}, total {sb['wall_seconds_total']} s, "
+             f"own {sb['wall_seconds']} s")
+if ranks == 1 and sb["steps"] != sa["steps"]:
+    sys.exit(f"steps of the whole run differ: {sa['steps']} uninterrupted vs {sb['steps']} restarted")
+print(f"cost: {sb['segments']} segments, {sb['wall_seconds_total']:.2f} s in all, {sb['wall_seconds']:.2f} s after the restart")

@@ -44,6 +44,12 @@ struct Clocks {
   Interval interval;
   /// Equal to `interval`'s overlap and steps unless a slow run adapted between rows.
   AdaptationWindow since_adaptation;
+  /// What the run cost before the current segment (a segment: a fresh start or a restart, up to
+  /// its last checkpoint): wall seconds and segments, summed over the checkpoints' history
+  /// (summary.json wall_seconds_total, docs/output-formats.md). -1: not known, the run was
+  /// continued from a checkpoint written before these were recorded.
+  double earlier_wall_seconds = 0.0;
+  long long earlier_segments = 0;
 };
 
 struct Checkpoint {
