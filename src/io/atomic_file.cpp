@@ -85,6 +85,26 @@ void ensure_directory(const std::string& path) {
     throw std::runtime_error("ensure_directory: cannot create '" + path + "': " + ec.message());
 }
 
+int remove_stale_temporaries(const std::string& dir) {
+  auto temporary = [](const std::string& name) {
+    auto ends = [&](const std::string& tail) {
+      return name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    return ends(".tmp") || ends(".tmp.room");
+  };
+  int removed = 0;
+  for (const std::string& d : {dir, dir + "/snapshots"}) {
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(d, ec)) {
+      std::error_code ignored;
+      if (entry.is_regular_file(ignored) && temporary(entry.path().filename().string()) &&
+          std::filesystem::remove(entry.path(), ignored))
+        ++removed;
+    }
+  }
+  return removed;
+}
+
 std::string format_double_exact(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);

@@ -279,6 +279,9 @@ int Run::start_from_checkpoint() {
   detector_->restore(c.flow_state);
   strain_start_ = c.strain_start;
   resume_rheology(c.configuration.strain - c.strain_start);
+  // What a killed segment left half-written under temporary names is not needed: the
+  // checkpoint just read is whole (docs/output-formats.md, "Atomic writing").
+  if (root()) io::remove_stale_temporaries(paths_.dir);
   last_checkpoint_wall_ = elapsed();
   if (root() && !opt_.quiet)
     fmt::print("restart: strain {:.6g} at step {} from {} ({} rank(s){})\n", run_strain(), state_.step,

@@ -352,6 +352,26 @@ TEST(AtomicWrite, KilledBeforeRenameKeepsThePreviousFile) {
   expect_known_snapshot(read_snapshot(MPI_COMM_WORLD, path), true);
 }
 
+TEST(AtomicWrite, StaleTemporariesAreRemovedAndFinalNamesKept) {
+  // What a kill -9 leaves (docs/output-formats.md, "Atomic writing"): temporaries of text and
+  // HDF5 writes and the HDF5 writer's reserve, in the run folder and in snapshots/.
+  SharedTempDir dir;
+  if (world_rank() == 0) {
+    ensure_directory(dir.file("snapshots"));
+    const std::vector<std::string> stale{"checkpoint.h5.tmp", "checkpoint.h5.tmp.room", "rheology.csv.tmp",
+                                         "snapshots/snapshot_00003.h5.tmp", "snapshots/snapshot_00003.h5.tmp.room"};
+    const std::vector<std::string> kept{"checkpoint.h5", "rheology.csv", "notes.tmpx",
+                                        "tmp",           ".tmp",         "snapshots/snapshot_00002.h5"};
+    for (const auto& name : stale) std::ofstream(dir.file(name)) << "half";
+    for (const auto& name : kept) std::ofstream(dir.file(name)) << "whole";
+    EXPECT_EQ(remove_stale_temporaries(dir.file("")), static_cast<int>(stale.size()));
+    for (const auto& name : stale) EXPECT_FALSE(fs::exists(dir.file(name))) << name;
+    for (const auto& name : kept) EXPECT_EQ(read_text(dir.file(name)), "whole") << name;
+    EXPECT_EQ(remove_stale_temporaries(dir.file("")), 0);
+    EXPECT_EQ(remove_stale_temporaries(dir.file("no_such_folder")), 0);
+  }
+}
+
 TEST(AtomicWrite, TextFileAndCsvTable) {
   SharedTempDir dir;
   const std::string r = std::to_string(world_rank());

@@ -126,7 +126,7 @@ def complete_outputs(case, run_dir, allow_tmp=False, sidecars=True):
     for root, _, files in os.walk(run_dir):
         for name in files:
             path = os.path.join(root, name)
-            if name.endswith(".tmp"):
+            if name.endswith(".tmp") or name.endswith(".tmp.room"):
                 ok &= case.check(allow_tmp, f"temporary left behind: {path}")
             elif name.endswith(".h5"):
                 with open(path, "rb") as f:

@@ -15,6 +15,13 @@ void write_file_atomically(const std::string& path, const std::string& content);
 /// Throws std::runtime_error if it cannot, or if `path` exists and is not a directory.
 void ensure_directory(const std::string& path);
 
+/// Removes the writers' temporaries that a killed run left in `dir` and `dir`/snapshots:
+/// files named "<name>.tmp" (text and HDF5) and "<name>.tmp.room" (the HDF5 writer's disk
+/// reserve, docs/output-formats.md "Full disk"). Nothing under a final name is touched.
+/// Returns how many were removed; a file that cannot be removed is left (the next write of
+/// that name overwrites it).
+int remove_stale_temporaries(const std::string& dir);
+
 /// Shortest decimal text that reads back as exactly the same double ("%.17g").
 std::string format_double_exact(double value);
 
