@@ -16,7 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend must be chosen first)
 import numpy as np  # noqa: E402
 
-STRING_COLUMNS = {"state", "run_dir", "source", "class", "end_reason", "version"}
+STRING_COLUMNS = {"state", "run_dir", "source", "class", "end_reason", "version", "wall_basis"}
 
 
 def fail(message):
