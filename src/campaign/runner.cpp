@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -126,6 +127,35 @@ std::string last_line_of(const std::string& path) {
   return last;
 }
 
+/// One runner per campaign folder (docs/campaigns.md, "Running"): two runners would start
+/// the same pending point twice and write over each other's run folders. The lock is an
+/// flock(2) on <out>/campaign.lock, held while the runner lives; the kernel releases it when
+/// the process ends in any way (kill -9 included), so a stale lock cannot outlive its runner.
+class CampaignLock {
+ public:
+  explicit CampaignLock(const std::string& out_dir) : path_((fs::path(out_dir) / "campaign.lock").string()) {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw CampaignError("campaign: cannot open '" + path_ + "': " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const std::string holder = last_line_of(path_);
+      ::close(fd_);
+      throw CampaignError("campaign: '" + out_dir + "' is being run by another runner (" +
+                          (holder.empty() ? std::string("see ") + path_ : holder) + "); wait for it to end or stop it");
+    }
+    const std::string me = "pid " + std::to_string(::getpid()) + "\n";
+    if (::ftruncate(fd_, 0) == 0 && ::write(fd_, me.data(), me.size()) < 0) {
+      // The pid is only a hint for the message above; the lock itself holds without it.
+    }
+  }
+  ~CampaignLock() { ::close(fd_); }  // closing releases the lock; the file stays (harmless)
+  CampaignLock(const CampaignLock&) = delete;
+  CampaignLock& operator=(const CampaignLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 struct Running {
   std::size_t point;
   pid_t pid;
@@ -141,6 +171,7 @@ class Pool {
 
   RunReport run() {
     io::ensure_directory(spec_.out_dir);
+    const CampaignLock lock(spec_.out_dir);
     load_previous_status();
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const std::string dir = run_dir(spec_, points_[i]);

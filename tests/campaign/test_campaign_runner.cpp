@@ -1,7 +1,12 @@
 // The local runner against fake_jamflow.sh (a test double of the `jamflow run` contract):
 // worker-pool limit, exit codes, restarts, resume after interruption, continuation order,
 // status file and the collected table.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 #include <cstdlib>
 #include <map>
@@ -280,6 +285,29 @@ TEST(CampaignRunner, BadInputIsExitTwoBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(dir / "fake.log"));
   auto o = options_for(campaign, 0, out);
   EXPECT_EQ(campaign_command(o), 2);
+}
+
+TEST(CampaignRunner, ASecondRunnerOfTheSameCampaignIsRefused) {
+  // docs/campaigns.md, "Running": one runner per campaign folder. Another runner's lock is an
+  // flock on runs/campaign.lock from another open file description, as this one is.
+  const auto dir = scratch_dir("lock");
+  const auto campaign = write_campaign(dir, "lock", "[sweep]\n\"shear.stress\" = [1, 2]\n");
+  FakeEnv env(dir / "fake.log", "0");
+  fs::create_directories(dir / "runs");
+  const int other = ::open((dir / "runs" / "campaign.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(other, 0);
+  ASSERT_EQ(::flock(other, LOCK_EX | LOCK_NB), 0);
+  ASSERT_EQ(::write(other, "pid 4242\n", 9), 9);
+  std::ostringstream out;
+  EXPECT_EQ(campaign_command(options_for(campaign, 1, out)), 2);
+  EXPECT_NE(out.str().find("being run by another runner (pid 4242)"), std::string::npos) << out.str();
+  const std::string said = out.str();
+  EXPECT_EQ(std::count(said.begin(), said.end(), '\n'), 1) << said;
+  EXPECT_FALSE(fs::exists(dir / "fake.log"));  // nothing ran
+  ::close(other);                              // that runner ended: the lock is free
+  std::ostringstream again;
+  EXPECT_EQ(campaign_command(options_for(campaign, 1, again)), 0) << again.str();
+  EXPECT_EQ(count(read_log(dir / "fake.log"), "start", "stress1"), 1);
 }
 
 TEST(CampaignRunner, ThroughMpirun) {
