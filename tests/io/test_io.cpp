@@ -20,24 +20,17 @@
 #include "jamflow/io/h5_file.hpp"
 #include "jamflow/io/snapshot.hpp"
 
+#include "support/mpi_world.hpp"
+
 namespace fs = std::filesystem;
 using namespace jamflow;
 using namespace jamflow::io;
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 namespace {
 
 constexpr GlobalId kN = 37;  // not a multiple of 2 or 3: uneven blocks on every rank count
-
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
 
 /// A directory shared by all ranks of this run, removed when the test ends.
 class SharedTempDir {

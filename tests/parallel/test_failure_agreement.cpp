@@ -10,22 +10,13 @@
 
 #include "jamflow/parallel/failure_agreement.hpp"
 
+#include "support/mpi_world.hpp"
+
 using jamflow::parallel::AgreedFailure;
 using jamflow::parallel::FailureAgreement;
 using jamflow::parallel::Stage;
-
-namespace {
-int rank_of(MPI_Comm c) {
-  int r = 0;
-  MPI_Comm_rank(c, &r);
-  return r;
-}
-int size_of(MPI_Comm c) {
-  int s = 1;
-  MPI_Comm_size(c, &s);
-  return s;
-}
-}  // namespace
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 TEST(FailureAgreement, NoFailureReturnsTheValueOnEveryRank) {
   FailureAgreement a(MPI_COMM_WORLD, "test");
@@ -36,7 +27,7 @@ TEST(FailureAgreement, NoFailureReturnsTheValueOnEveryRank) {
 }
 
 TEST(FailureAgreement, OneRankFailingStopsEveryRankWithItsMessage) {
-  const int size = size_of(MPI_COMM_WORLD), me = rank_of(MPI_COMM_WORLD);
+  const int size = world_size(), me = world_rank();
   FailureAgreement a(MPI_COMM_WORLD, "jamflow run");
   a.set_position(7, 0.25);
   const int failing = size - 1;
@@ -60,7 +51,7 @@ TEST(FailureAgreement, OneRankFailingStopsEveryRankWithItsMessage) {
 }
 
 TEST(FailureAgreement, EveryRankFailingNamesNoRankAndTakesRankZerosMessage) {
-  const int me = rank_of(MPI_COMM_WORLD);
+  const int me = world_rank();
   FailureAgreement a(MPI_COMM_WORLD, "p");
   try {
     a.run(Stage::solve, [&] { throw std::runtime_error("diverged on " + std::to_string(me)); });
@@ -74,7 +65,7 @@ TEST(FailureAgreement, EveryRankFailingNamesNoRankAndTakesRankZerosMessage) {
 TEST(FailureAgreement, AnEarlyFailureMeetsTheAgreementOfAFinerStage) {
   // The last rank fails before the outer stage's work; the others reach the inner agreement
   // first. All agreements are alike, so they meet, and every rank names the failing stage.
-  const int size = size_of(MPI_COMM_WORLD), me = rank_of(MPI_COMM_WORLD);
+  const int size = world_size(), me = world_rank();
   if (size == 1) GTEST_SKIP() << "needs 2 ranks";
   FailureAgreement a(MPI_COMM_WORLD, "p");
   a.set_injector([&](Stage s, bool at_start) {

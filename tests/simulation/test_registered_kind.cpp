@@ -25,8 +25,12 @@
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
+#include "support/mpi_world.hpp"
+
 using namespace jamflow;
 namespace fs = std::filesystem;
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 namespace {
 
@@ -55,15 +59,8 @@ class ConstantPush final : public pairs::ForceKind {
 
 constexpr double kForce = 0.25, kGap = 0.1;
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-
 std::string scratch(const std::string& name) {
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const int size = world_size();
   const std::string dir =
       (fs::temp_directory_path() / ("jamflow_test_kind_np" + std::to_string(size) + "_" + name)).string();
   if (world_rank() == 0) fs::remove_all(dir);

@@ -20,21 +20,14 @@
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
+#include "support/mpi_world.hpp"
+
 using namespace jamflow;
 namespace fs = std::filesystem;
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 namespace {
-
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
 
 std::string scratch(const std::string& name) {
   std::string dir =

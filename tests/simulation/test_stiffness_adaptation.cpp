@@ -15,15 +15,14 @@
 #include "jamflow/simulation/model_from_scene.hpp"
 #include "jamflow/simulation/run.hpp"
 
+#include "support/mpi_world.hpp"
+
 using namespace jamflow;
 namespace fs = std::filesystem;
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 namespace {
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
 
 nlohmann::json run_and_read(const std::string& name, const std::vector<std::string>& extra) {
   // A committed steady state with contacts (bench/testdata/states/N500_s1: phi 0.56, 1 sigma0).
@@ -39,8 +38,7 @@ nlohmann::json run_and_read(const std::string& name, const std::vector<std::stri
                                    "output.checkpoint_interval=0"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const config::Scene scene = simulation::load_scene(src + "/scenes/validation.toml", sets);
-  int size = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  const int size = world_size();
   const std::string dir =
       (fs::temp_directory_path() / ("jamflow_test_adapt_np" + std::to_string(size) + "_" + name)).string();
   if (world_rank() == 0) fs::remove_all(dir);
