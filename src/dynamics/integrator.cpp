@@ -201,7 +201,7 @@ std::vector<pairs::PairState> Integrator::start_pairs(const SimulationState& st,
                               [&] { return cache_ok ? std::move(cached_pairs_) : pair_states(st); });
   pairs::add_implicit_spring_share(p0, model_, theta);
   cached_valid_ = false;
-  rep.seconds_pairs += MPI_Wtime() - tp;
+  rep.seconds.pairs += MPI_Wtime() - tp;
   return p0;
 }
 
@@ -219,10 +219,10 @@ Motion Integrator::velocities(const SimulationState& st, const std::vector<pairs
   });
   if (agreement_ == nullptr) check_finite(domain_.comm(), m, st.particles);
   rep.cg_iterations += m.cg_iterations;
-  rep.seconds_assembly += m.seconds_assembly;
-  rep.seconds_local += m.seconds_local;
-  rep.seconds_solve += m.seconds_solve;
-  rep.seconds_stress += m.seconds_stress;
+  rep.seconds.assembly += m.seconds_assembly;
+  rep.seconds.local += m.seconds_local;
+  rep.seconds.solve += m.seconds_solve;
+  rep.seconds.stress += m.seconds_stress;
   return m;
 }
 
@@ -260,7 +260,7 @@ void Integrator::move_to(SimulationState& st, const StepStart& start, const Stag
   st.le.set_strain(start.strain + move.d_strain);
   const double tp = MPI_Wtime();
   domain_.forward(s.position);
-  rep.seconds_halo += MPI_Wtime() - tp;
+  rep.seconds.halo += MPI_Wtime() - tp;
 }
 
 std::vector<pairs::PairState> Integrator::moved_pairs(SimulationState& st, const StepStart& start,
@@ -271,7 +271,7 @@ std::vector<pairs::PairState> Integrator::moved_pairs(SimulationState& st, const
   const double tp = MPI_Wtime();
   auto p = pair_states(st);
   pairs::update_contacts(p, st.particles, start.normals, surface_velocity, dt, start.contacts, st.contacts, model_);
-  rep.seconds_pairs += MPI_Wtime() - tp;
+  rep.seconds.pairs += MPI_Wtime() - tp;
   return p;
 }
 
@@ -349,26 +349,26 @@ void Integrator::account_step(SimulationState& st, const StepStart& start, const
   tracker.add_strain(taken.d_strain);
   structure_tracker_.add_strain(taken.d_strain);
   rep.max_overlap = check_overlaps(taken.pairs);
-  rep.seconds_local += rep.seconds_pairs;
+  rep.seconds.local += rep.seconds.pairs;
 }
 
 void Integrator::end_step(SimulationState& st, StageMove&& taken, StepReport& rep) {
-  const bool rebalance = rebalance_due(rep.seconds_local, st.particles.n_owned);
+  const bool rebalance = rebalance_due(rep.seconds.local, st.particles.n_owned);
   if (rebalance || domain_.needs_rebuild()) {
     const double tr = MPI_Wtime();
     const RebuildReport rr = rebuild(st, rebalance ? Repartition::always : Repartition::on_imbalance);
     rep.rebuilt = true;
     rep.rebalanced = rebalance;
-    rep.seconds_rebuild = MPI_Wtime() - tr;
-    rep.seconds_halo += rr.seconds_halo;
-    rep.seconds_neighbour += rr.seconds_neighbour;
+    rep.seconds.rebuild = MPI_Wtime() - tr;
+    rep.seconds.halo += rr.seconds_halo;
+    rep.seconds.neighbour += rr.seconds_neighbour;
     return;
   }
   if (structure_exhausted()) {
     const double tr = MPI_Wtime();
     draw_structure(st, false);  // the pair states stay valid: same list, same numbering
     rep.restructured = true;
-    rep.seconds_rebuild = MPI_Wtime() - tr;
+    rep.seconds.rebuild = MPI_Wtime() - tr;
   }
   if (settings_.method == StepMethod::heun) {  // the corrector's states describe the new X
     cached_pairs_ = std::move(taken.pairs);

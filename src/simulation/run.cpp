@@ -50,9 +50,8 @@ struct Paths {
 
 /// Accumulated wall time per phase (reported in timings.json).
 struct Timings {
-  double assembly = 0, solve = 0, stress = 0, pairs = 0, rebuild = 0, output = 0, total = 0;
-  double halo = 0, neighbour = 0, startup = 0;
-  double local = 0;  ///< work without communication (StepReport::seconds_local)
+  dynamics::PhaseSeconds phases;  ///< the steps' StepReport::seconds, summed
+  double output = 0, total = 0, startup = 0;
   long long steps = 0, cg_iterations = 0, rebuilds = 0, rebalances = 0, restructures = 0;
   /// Steps whose dt each rule of the step rule set, and steps shortened to hit an output point.
   std::array<long long, static_cast<std::size_t>(dynamics::StepLimit::count)> limits{};
@@ -60,14 +59,7 @@ struct Timings {
   void add(const dynamics::StepReport& r) {
     ++limits[static_cast<std::size_t>(r.limit)];
     clipped += r.clipped ? 1 : 0;
-    halo += r.seconds_halo;
-    neighbour += r.seconds_neighbour;
-    assembly += r.seconds_assembly;
-    solve += r.seconds_solve;
-    stress += r.seconds_stress;
-    pairs += r.seconds_pairs;
-    local += r.seconds_local;
-    rebuild += r.seconds_rebuild;
+    phases += r.seconds;
     ++steps;
     cg_iterations += r.cg_iterations;
     rebuilds += r.rebuilt ? 1 : 0;
@@ -563,15 +555,17 @@ void Run::gather_rank_loads() {
   const std::size_t n_owned = state_.particles.n_owned;
   const auto cut = std::count_if(list.begin(), list.end(),
                                  [&](const neighbour::Pair& p) { return p.i >= n_owned || p.j >= n_owned; });
+  const dynamics::PhaseSeconds& ph = timings_.phases;
+  // The layout rank_loads_json reads (kFields values a rank).
   const std::vector<double> mine = {static_cast<double>(n_owned),
                                     static_cast<double>(state_.particles.n_ghost()),
-                                    timings_.assembly,
-                                    timings_.solve,
-                                    timings_.pairs,
-                                    timings_.stress,
-                                    timings_.halo,
-                                    timings_.neighbour,
-                                    timings_.local,
+                                    ph.assembly,
+                                    ph.solve,
+                                    ph.pairs,
+                                    ph.stress,
+                                    ph.halo,
+                                    ph.neighbour,
+                                    ph.local,
                                     static_cast<double>(list.size()),
                                     static_cast<double>(cut)};
   rank_loads_.assign(root() ? mine.size() * size_ : 0, 0.0);
@@ -671,13 +665,13 @@ void Run::write_outputs(FlowState state, const Configuration& final_config) {
                       {"dt_limits", dt_limits_json()},
                       {"seconds",
                        {{"total", timings_.total},
-                        {"assembly", timings_.assembly},
-                        {"solve", timings_.solve},
-                        {"stress", timings_.stress},
-                        {"pairs", timings_.pairs},
-                        {"rebuild", timings_.rebuild},
-                        {"halo", timings_.halo},
-                        {"neighbour", timings_.neighbour},
+                        {"assembly", timings_.phases.assembly},
+                        {"solve", timings_.phases.solve},
+                        {"stress", timings_.phases.stress},
+                        {"pairs", timings_.phases.pairs},
+                        {"rebuild", timings_.phases.rebuild},
+                        {"halo", timings_.phases.halo},
+                        {"neighbour", timings_.phases.neighbour},
                         {"startup", timings_.startup},
                         {"output", timings_.output}}},
                       {"ranks", size_}};

@@ -63,6 +63,28 @@ struct Observables {
 enum class StepLimit { displacement, sliding, advection, error, max_dt, count };
 const char* to_string(StepLimit limit);
 
+/// Wall seconds per phase of a step (timings.json's "seconds", docs/output-formats.md), added
+/// up over steps with +=.
+struct PhaseSeconds {
+  double assembly = 0.0, solve = 0.0, stress = 0.0, pairs = 0.0, rebuild = 0.0;
+  double halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
+  double neighbour = 0.0;  ///< neighbour search of the rebuilds (part of rebuild)
+  /// This rank's work without communication (pair states, matrix blocks, forces).
+  double local = 0.0;
+
+  PhaseSeconds& operator+=(const PhaseSeconds& o) {
+    assembly += o.assembly;
+    solve += o.solve;
+    stress += o.stress;
+    pairs += o.pairs;
+    rebuild += o.rebuild;
+    halo += o.halo;
+    neighbour += o.neighbour;
+    local += o.local;
+    return *this;
+  }
+};
+
 struct StepReport {
   double dt = 0.0;
   double rate_start = 0.0;  ///< rate at the start of the step (the output rate)
@@ -70,12 +92,8 @@ struct StepReport {
   int cg_iterations = 0;
   double shear_stress_start = 0.0;  ///< sigma_xy of the start configuration
   bool rebuilt = false;
-  double max_overlap = 0.0;  ///< a, largest overlap after the step (global)
-  double seconds_assembly = 0.0, seconds_solve = 0.0, seconds_stress = 0.0, seconds_pairs = 0.0, seconds_rebuild = 0.0;
-  double seconds_halo = 0.0;       ///< ghost position exchanges (per stage and in rebuilds)
-  double seconds_neighbour = 0.0;  ///< neighbour search of the rebuilds (part of seconds_rebuild)
-  /// This rank's work without communication (pair states, matrix blocks, forces).
-  double seconds_local = 0.0;
+  double max_overlap = 0.0;             ///< a, largest overlap after the step (global)
+  PhaseSeconds seconds;                 ///< this rank's wall time per phase of the step
   bool rebalanced = false;              ///< the step ended with a repartition by measured speed
   bool restructured = false;            ///< the step ended with a new matrix structure (same list)
   StepLimit limit = StepLimit::max_dt;  ///< the rule that set this step's dt
