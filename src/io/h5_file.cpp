@@ -115,6 +115,7 @@ hid_t native_type<std::int32_t>() {
   return H5T_NATIVE_INT32;
 }
 
+// Not one helper with native_type: HDF5 and MPI type handles differ (hid_t, MPI_Datatype).
 template <class T>
 MPI_Datatype mpi_type();
 template <>
@@ -126,6 +127,7 @@ MPI_Datatype mpi_type<std::int64_t>() {
   return MPI_INT64_T;
 }
 
+// parallel::rank_of/size_of again: io may not use parallel (docs/architecture.md, "Modules (bottom to top)").
 int comm_rank(MPI_Comm comm) {
   int r = 0;
   MPI_Comm_rank(comm, &r);
