@@ -9,7 +9,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -143,175 +145,256 @@ int force_profile_command(double attraction, double debye, double smoothing, dou
 /// (or `mpirun --mca btl_vader_eager_limit N`, which sets it) wins; other MPIs ignore it.
 void set_mpi_transport_defaults() { setenv("OMPI_MCA_btl_vader_eager_limit", "32768", /*overwrite=*/0); }
 
+/// argv split at `--`: jamflow's own arguments are argv[0, cli_argc), PETSc's follow the `--`.
+struct SplitArgs {
+  int cli_argc = 0;
+  std::vector<std::string> petsc_args;
+  /// The program name and petsc_args, null-terminated: PETSc keeps pointers into it, so it
+  /// lives (with petsc_args) until PetscFinalize.
+  std::vector<char*> petsc_argv;
+};
+
+SplitArgs split_at_dashes(int argc, char** argv) {
+  SplitArgs s;
+  s.cli_argc = argc;
+  for (int k = 1; k < argc; ++k)
+    if (std::string(argv[k]) == "--") {
+      s.cli_argc = k;
+      for (int m = k + 1; m < argc; ++m) s.petsc_args.emplace_back(argv[m]);
+      break;
+    }
+  return s;
+}
+
+/// PETSc sees only the program name and the options after `--` (so that start-up options
+/// such as -log_view work); jamflow's own arguments stay with CLI11. False if it failed.
+bool initialize_petsc(char* program, SplitArgs& s) {
+  s.petsc_argv = {program};
+  for (auto& a : s.petsc_args) s.petsc_argv.push_back(a.data());
+  s.petsc_argv.push_back(nullptr);
+  int petsc_argc = static_cast<int>(s.petsc_argv.size()) - 1;
+  char** petsc_argv = s.petsc_argv.data();
+  return PetscInitialize(&petsc_argc, &petsc_argv, nullptr, nullptr) == 0;
+}
+
+/// A registered subcommand: its CLI11 node, and what it does (returning the exit code) once
+/// the command line chose it. The action holds the variables its options write (run's are
+/// main's: its --verbose sets the error printing of every subcommand).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> action;
+};
+
+Command add_run(CLI::App& app, RunArgs& run) {
+  auto* cmd = app.add_subcommand("run", "run one scene (or continue one with --restart)");
+  cmd->add_option("scene", run.scene, "scene file (TOML)");
+  cmd->add_option("--set", run.sets, "override a scene key: section.key=value (repeatable)");
+  cmd->add_option("--out", run.out, "output folder")->capture_default_str();
+  cmd->add_option("--restart", run.restart, "continue the run in this folder from its checkpoint");
+  cmd->add_option("--continue-from", run.continue_from,
+                  "start from the final configuration of the finished run in this folder (adaptive kn "
+                  "rescaled to the new stress)");
+  cmd->add_flag("--quiet", run.quiet, "no progress output");
+  cmd->add_flag("--verbose", run.verbose, "let HDF5 and PETSc print their full error traces too");
+  return {cmd, [&run] { return run_command(run); }};
+}
+
+struct FitArgs {
+  std::string table, out_dir = "fit", procedure = "jamflow";
+  jamflow::model::FitOptions opts;
+};
+
+Command add_fit(CLI::App& app) {
+  auto a = std::make_shared<FitArgs>();
+  auto* cmd = app.add_subcommand("fit", "fit the constitutive model to a flow-curve table");
+  cmd->add_option("table", a->table, "table CSV (from jamflow collect)")->required();
+  cmd->add_option("--out", a->out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--procedure", a->procedure,
+                  "frictional fit: jamflow (f = measured frictional_fraction) or singh2018 (phi_J from the "
+                  "eta^-1/2 limit lines, f fitted to eta_r; docs/model.md section 2)")
+      ->check(CLI::IsMember({"jamflow", "singh2018"}))
+      ->capture_default_str();
+  cmd->add_option("--limit-stress-ratio", a->opts.limit_stress_ratio,
+                  "singh2018: frictional-limit rows need stress >= this x the table's largest stress")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_flag("--free-n", a->opts.free_n, "fit the Herschel-Bulkley exponent too");
+  cmd->add_flag("--skip-ill-posed", a->opts.skip_ill_posed_curves,
+                "skip (and list in fit.json \"skipped\") Herschel-Bulkley curves that cannot be fitted");
+  return {cmd, [a] {
+            a->opts.procedure = jamflow::model::frictional_procedure_from_string(a->procedure);
+            return world_rank() == 0 ? jamflow::model::fit_command(a->table, a->out_dir, a->opts) : 0;
+          }};
+}
+
+struct DiagramArgs {
+  std::string fit_json, out = "diagram";
+  double attraction = 0.3;
+  jamflow::model::DiagramOptions opts;
+};
+
+Command add_diagram(CLI::App& app) {
+  auto a = std::make_shared<DiagramArgs>();
+  auto* cmd = app.add_subcommand("diagram", "flow-state diagram from a fit");
+  cmd->add_option("fit", a->fit_json, "fit.json from jamflow fit")->required();
+  cmd->add_option("--attraction", a->attraction, "F_A of the diagram")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
+  cmd->add_option("--table", a->opts.table_csv, "simulated points to classify");
+  return {cmd, [a] {
+            return world_rank() == 0 ? jamflow::model::diagram_command(a->fit_json, a->attraction, a->out, a->opts) : 0;
+          }};
+}
+
+Command add_collect(CLI::App& app) {
+  auto run_dirs = std::make_shared<std::vector<std::string>>();
+  auto* cmd = app.add_subcommand("collect", "turn run folders (summary.json) into a flow-curve table");
+  cmd->add_option("runs", *run_dirs, "run folders")->required();
+  return {cmd, [run_dirs] { return world_rank() == 0 ? jamflow::model::collect_command(*run_dirs, std::cout) : 0; }};
+}
+
+struct ForceProfileArgs {
+  double attraction = 0.3, debye = 0.02, smoothing = 0.1, cutoff = 1.0, ai = 1.0, aj = 1.0;
+  std::string out;
+};
+
+Command add_force_profile(CLI::App& app) {
+  auto a = std::make_shared<ForceProfileArgs>();
+  auto* cmd = app.add_subcommand("force-profile", "tabulate the conservative force profile (Fig. S1)");
+  cmd->add_option("--attraction", a->attraction, "F_A")->capture_default_str();
+  cmd->add_option("--debye-length", a->debye, "lambda/a")->capture_default_str();
+  cmd->add_option("--smoothing", a->smoothing, "H/abar")->capture_default_str();
+  cmd->add_option("--cutoff", a->cutoff, "attraction cut-off / abar")->capture_default_str();
+  cmd->add_option("--ai", a->ai, "radius of i")->capture_default_str();
+  cmd->add_option("--aj", a->aj, "radius of j")->capture_default_str();
+  cmd->add_option("--out", a->out, "CSV file (default stdout)");
+  return {cmd, [a] {
+            return force_profile_command(a->attraction, a->debye, a->smoothing, a->cutoff, a->ai, a->aj, a->out);
+          }};
+}
+
+Command add_campaign(CLI::App& app, const std::vector<std::string>& petsc_args) {
+  auto camp = std::make_shared<jamflow::campaign::CampaignOptions>();
+  auto* cmd = app.add_subcommand("campaign", "run (or render job files for) a campaign of scenes");
+  cmd->add_option("campaign", camp->campaign_file, "campaign file (TOML)")->required();
+  cmd->add_option("--jobs", camp->jobs, "concurrent runs")->capture_default_str();
+  cmd->add_option("--ranks-per-job", camp->ranks_per_job, "MPI ranks per run")->capture_default_str();
+  cmd->add_flag("--fit", camp->fit, "fit the constitutive model to the collected table");
+  cmd->add_flag("--plots", camp->plots, "draw the flow-curve figures");
+  cmd->add_flag("--dry-run", camp->dry_run, "validate every point and print the plan");
+  cmd->add_option("--emit", camp->emit, "render cluster job files: slurm, pbs or mpirun");
+  cmd->add_option("--out", camp->emit_out, "folder for --emit");
+  cmd->add_option("--progress-interval", camp->progress_interval_s, "seconds between progress lines");
+  return {cmd, [camp, &petsc_args] {
+            camp->jamflow_executable = std::filesystem::canonical("/proc/self/exe").string();
+            camp->petsc_options = petsc_args;
+            // The runner launches processes; one rank drives it.
+            return world_rank() == 0 ? jamflow::campaign::campaign_command(*camp) : 0;
+          }};
+}
+
+struct BoundaryArgs {
+  jamflow::campaign::BoundaryOptions opts;
+  std::string engine;
+  bool fresh = false;
+};
+
+void add_boundary_options(CLI::App& cmd, BoundaryArgs& a) {
+  jamflow::campaign::BoundaryOptions& bnd = a.opts;
+  cmd.add_option("scene", bnd.scene_file, "base scene file (TOML)")->required();
+  cmd.add_option("--out", bnd.out_dir, "output folder: boundary.json and probes/ (required)");
+  cmd.add_option("--find", bnd.find, "yield, jam or both")->capture_default_str();
+  cmd.add_option("--from", bnd.from, "lowest stress probed, sigma0 (required)");
+  cmd.add_option("--to", bnd.to, "highest stress probed, sigma0 (required)");
+  cmd.add_option("--ratio", bnd.ratio, "stop once hi/lo <= ratio")->capture_default_str();
+  cmd.add_option("--max-runs", bnd.max_runs, "at most this many runs (stresses x seeds)")->capture_default_str();
+  cmd.add_option("--seeds", bnd.seeds, "particles.seed values run at every stress (default: the scene's)");
+  cmd.add_option("--set", bnd.sets, "override a scene key for every probe: section.key=value (repeatable)");
+  cmd.add_option("--jobs", bnd.jobs, "concurrent runs")->capture_default_str();
+  cmd.add_option("--ranks-per-job", bnd.ranks_per_job, "MPI ranks per run")->capture_default_str();
+  cmd.add_flag("--no-continuation", a.fresh, "start every probe from the scene's own configuration");
+  cmd.add_flag("--quiet", bnd.quiet, "nothing on stdout (the result is in boundary.json)");
+  // Tests point the search at a stand-in for `jamflow run` (tests/campaign/fake_jamflow.sh).
+  cmd.add_option("--engine", a.engine, "the executable run for each probe")->group("");
+}
+
+Command add_boundary(CLI::App& app, const std::vector<std::string>& petsc_args) {
+  auto a = std::make_shared<BoundaryArgs>();
+  auto* cmd = app.add_subcommand("boundary", "locate the yield and shear-jamming stresses of a scene by bisection");
+  add_boundary_options(*cmd, *a);
+  return {cmd, [a, &petsc_args] {
+            jamflow::campaign::BoundaryOptions& bnd = a->opts;
+            bnd.jamflow_executable = a->engine.empty() ? std::filesystem::canonical("/proc/self/exe").string()
+                                                       : std::filesystem::absolute(a->engine).string();
+            bnd.continuation = !a->fresh;
+            bnd.petsc_options = petsc_args;
+            // Like campaign: the probes are processes of their own, one rank drives them.
+            return world_rank() == 0 ? jamflow::campaign::boundary_command(bnd) : 0;
+          }};
+}
+
+/// Exit code of a CLI11 parse "error" (--help and --version are ones with code 0, printed on
+/// rank 0): 0 or 2 (bad input).
+int parse_error_code(const CLI::App& app, const CLI::ParseError& e, bool boundary_args) {
+  int code = 0;
+  if (boundary_args && e.get_exit_code() != 0) {
+    // CLI11 words its parse errors over two lines; `jamflow boundary` keeps to one, with the
+    // prefix of its other errors (bad input).
+    report(std::string("boundary: ") + e.what());
+    code = 2;
+  } else if (world_rank() == 0)
+    code = app.exit(e);
+  else
+    code = e.get_exit_code();
+  return code != 0 ? 2 : 0;
+}
+
+/// Parses jamflow's arguments and runs the chosen subcommand: the exit code it returned, or
+/// that of what it threw (README.md, "Using it": 0 finished, 2 bad input, 3 failed, 4 wall limit).
+int parse_and_dispatch(CLI::App& app, int argc, char** argv, const std::vector<Command>& commands, const RunArgs& run) {
+  const bool boundary_args = argc > 1 && std::string(argv[1]) == "boundary";
+  try {
+    app.parse(argc, argv);
+    // Library errors become jamflow's one-line messages; --verbose keeps the traces too.
+    jamflow::io::set_hdf5_error_printing(run.verbose);
+    jamflow::hydro::record_petsc_errors(run.verbose);
+    for (const Command& c : commands)
+      if (*c.app) return c.action();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return parse_error_code(app, e, boundary_args);
+  } catch (const jamflow::InputError& e) {
+    report(e.what());
+    return jamflow::simulation::kBadInput;
+  } catch (const std::invalid_argument& e) {
+    report(std::string("jamflow: ") + e.what());
+    return jamflow::simulation::kBadInput;
+  } catch (const std::exception& e) {
+    report(std::string("jamflow: ") + e.what());
+    return jamflow::simulation::kFailed;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   set_mpi_transport_defaults();  // before MPI is initialised (by PetscInitialize)
-  // Split argv at `--`: what follows belongs to PETSc.
-  std::vector<std::string> petsc_args;
-  int cli_argc = argc;
-  for (int k = 1; k < argc; ++k)
-    if (std::string(argv[k]) == "--") {
-      cli_argc = k;
-      for (int m = k + 1; m < argc; ++m) petsc_args.emplace_back(argv[m]);
-      break;
-    }
-  // PETSc sees only the program name and the options after `--` (so that start-up options
-  // such as -log_view work); jamflow's own arguments stay with CLI11.
-  std::vector<char*> petsc_argv_store = {argv[0]};
-  for (auto& a : petsc_args) petsc_argv_store.push_back(a.data());
-  petsc_argv_store.push_back(nullptr);
-  int petsc_argc = static_cast<int>(petsc_argv_store.size()) - 1;
-  char** petsc_argv = petsc_argv_store.data();
-  if (PetscInitialize(&petsc_argc, &petsc_argv, nullptr, nullptr) != 0) return 1;
+  SplitArgs args = split_at_dashes(argc, argv);
+  if (!initialize_petsc(argv[0], args)) return 1;
 
   CLI::App app{"jamflow: stress-controlled lubrication-flow DEM of dense cohesive frictional suspensions"};
   app.set_version_flag("--version", JAMFLOW_VERSION);
   app.require_subcommand(1);
-
   RunArgs run;
-  auto* run_cmd = app.add_subcommand("run", "run one scene (or continue one with --restart)");
-  run_cmd->add_option("scene", run.scene, "scene file (TOML)");
-  run_cmd->add_option("--set", run.sets, "override a scene key: section.key=value (repeatable)");
-  run_cmd->add_option("--out", run.out, "output folder")->capture_default_str();
-  run_cmd->add_option("--restart", run.restart, "continue the run in this folder from its checkpoint");
-  run_cmd->add_option("--continue-from", run.continue_from,
-                      "start from the final configuration of the finished run in this folder (adaptive kn "
-                      "rescaled to the new stress)");
-  run_cmd->add_flag("--quiet", run.quiet, "no progress output");
-  run_cmd->add_flag("--verbose", run.verbose, "let HDF5 and PETSc print their full error traces too");
-
-  std::string table, out_dir = "fit";
-  jamflow::model::FitOptions fit_opts;
-  auto* fit_cmd = app.add_subcommand("fit", "fit the constitutive model to a flow-curve table");
-  fit_cmd->add_option("table", table, "table CSV (from jamflow collect)")->required();
-  fit_cmd->add_option("--out", out_dir, "output folder")->capture_default_str();
-  std::string fit_procedure = "jamflow";
-  fit_cmd
-      ->add_option("--procedure", fit_procedure,
-                   "frictional fit: jamflow (f = measured frictional_fraction) or singh2018 (phi_J from the "
-                   "eta^-1/2 limit lines, f fitted to eta_r; docs/model.md section 2)")
-      ->check(CLI::IsMember({"jamflow", "singh2018"}))
-      ->capture_default_str();
-  fit_cmd
-      ->add_option("--limit-stress-ratio", fit_opts.limit_stress_ratio,
-                   "singh2018: frictional-limit rows need stress >= this x the table's largest stress")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
-  fit_cmd->add_flag("--free-n", fit_opts.free_n, "fit the Herschel-Bulkley exponent too");
-  fit_cmd->add_flag("--skip-ill-posed", fit_opts.skip_ill_posed_curves,
-                    "skip (and list in fit.json \"skipped\") Herschel-Bulkley curves that cannot be fitted");
-
-  std::string fit_json, diagram_out = "diagram";
-  double diagram_attraction = 0.3;
-  jamflow::model::DiagramOptions diagram_opts;
-  auto* diagram_cmd = app.add_subcommand("diagram", "flow-state diagram from a fit");
-  diagram_cmd->add_option("fit", fit_json, "fit.json from jamflow fit")->required();
-  diagram_cmd->add_option("--attraction", diagram_attraction, "F_A of the diagram")->capture_default_str();
-  diagram_cmd->add_option("--out", diagram_out, "output folder")->capture_default_str();
-  diagram_cmd->add_option("--table", diagram_opts.table_csv, "simulated points to classify");
-
-  std::vector<std::string> run_dirs;
-  auto* collect_cmd = app.add_subcommand("collect", "turn run folders (summary.json) into a flow-curve table");
-  collect_cmd->add_option("runs", run_dirs, "run folders")->required();
-
-  double fp_attraction = 0.3, fp_debye = 0.02, fp_smoothing = 0.1, fp_cutoff = 1.0, fp_ai = 1.0, fp_aj = 1.0;
-  std::string fp_out;
-  auto* fp_cmd = app.add_subcommand("force-profile", "tabulate the conservative force profile (Fig. S1)");
-  fp_cmd->add_option("--attraction", fp_attraction, "F_A")->capture_default_str();
-  fp_cmd->add_option("--debye-length", fp_debye, "lambda/a")->capture_default_str();
-  fp_cmd->add_option("--smoothing", fp_smoothing, "H/abar")->capture_default_str();
-  fp_cmd->add_option("--cutoff", fp_cutoff, "attraction cut-off / abar")->capture_default_str();
-  fp_cmd->add_option("--ai", fp_ai, "radius of i")->capture_default_str();
-  fp_cmd->add_option("--aj", fp_aj, "radius of j")->capture_default_str();
-  fp_cmd->add_option("--out", fp_out, "CSV file (default stdout)");
-
-  jamflow::campaign::CampaignOptions camp;
-  auto* camp_cmd = app.add_subcommand("campaign", "run (or render job files for) a campaign of scenes");
-  camp_cmd->add_option("campaign", camp.campaign_file, "campaign file (TOML)")->required();
-  camp_cmd->add_option("--jobs", camp.jobs, "concurrent runs")->capture_default_str();
-  camp_cmd->add_option("--ranks-per-job", camp.ranks_per_job, "MPI ranks per run")->capture_default_str();
-  camp_cmd->add_flag("--fit", camp.fit, "fit the constitutive model to the collected table");
-  camp_cmd->add_flag("--plots", camp.plots, "draw the flow-curve figures");
-  camp_cmd->add_flag("--dry-run", camp.dry_run, "validate every point and print the plan");
-  camp_cmd->add_option("--emit", camp.emit, "render cluster job files: slurm, pbs or mpirun");
-  camp_cmd->add_option("--out", camp.emit_out, "folder for --emit");
-  camp_cmd->add_option("--progress-interval", camp.progress_interval_s, "seconds between progress lines");
-
-  jamflow::campaign::BoundaryOptions bnd;
-  std::string bnd_engine;
-  bool bnd_fresh = false;
-  auto* bnd_cmd = app.add_subcommand("boundary", "locate the yield and shear-jamming stresses of a scene by bisection");
-  bnd_cmd->add_option("scene", bnd.scene_file, "base scene file (TOML)")->required();
-  bnd_cmd->add_option("--out", bnd.out_dir, "output folder: boundary.json and probes/ (required)");
-  bnd_cmd->add_option("--find", bnd.find, "yield, jam or both")->capture_default_str();
-  bnd_cmd->add_option("--from", bnd.from, "lowest stress probed, sigma0 (required)");
-  bnd_cmd->add_option("--to", bnd.to, "highest stress probed, sigma0 (required)");
-  bnd_cmd->add_option("--ratio", bnd.ratio, "stop once hi/lo <= ratio")->capture_default_str();
-  bnd_cmd->add_option("--max-runs", bnd.max_runs, "at most this many runs (stresses x seeds)")->capture_default_str();
-  bnd_cmd->add_option("--seeds", bnd.seeds, "particles.seed values run at every stress (default: the scene's)");
-  bnd_cmd->add_option("--set", bnd.sets, "override a scene key for every probe: section.key=value (repeatable)");
-  bnd_cmd->add_option("--jobs", bnd.jobs, "concurrent runs")->capture_default_str();
-  bnd_cmd->add_option("--ranks-per-job", bnd.ranks_per_job, "MPI ranks per run")->capture_default_str();
-  bnd_cmd->add_flag("--no-continuation", bnd_fresh, "start every probe from the scene's own configuration");
-  bnd_cmd->add_flag("--quiet", bnd.quiet, "nothing on stdout (the result is in boundary.json)");
-  // Tests point the search at a stand-in for `jamflow run` (tests/campaign/fake_jamflow.sh).
-  bnd_cmd->add_option("--engine", bnd_engine, "the executable run for each probe")->group("");
-  // CLI11 words its parse errors over two lines; `jamflow boundary` keeps to one, with the prefix
-  // of its other errors (bad input).
-  const bool boundary_args = cli_argc > 1 && std::string(argv[1]) == "boundary";
-
-  int code = 0;
-  try {
-    app.parse(cli_argc, argv);
-    // Library errors become jamflow's one-line messages; --verbose keeps the traces too.
-    jamflow::io::set_hdf5_error_printing(run.verbose);
-    jamflow::hydro::record_petsc_errors(run.verbose);
-    run.petsc_args = petsc_args;
-    if (*run_cmd)
-      code = run_command(run);
-    else if (*fit_cmd) {
-      fit_opts.procedure = jamflow::model::frictional_procedure_from_string(fit_procedure);
-      code = world_rank() == 0 ? jamflow::model::fit_command(table, out_dir, fit_opts) : 0;
-    } else if (*diagram_cmd)
-      code = world_rank() == 0
-                 ? jamflow::model::diagram_command(fit_json, diagram_attraction, diagram_out, diagram_opts)
-                 : 0;
-    else if (*collect_cmd)
-      code = world_rank() == 0 ? jamflow::model::collect_command(run_dirs, std::cout) : 0;
-    else if (*camp_cmd) {
-      camp.jamflow_executable = std::filesystem::canonical("/proc/self/exe").string();
-      camp.petsc_options = petsc_args;
-      // The runner launches processes; one rank drives it.
-      code = world_rank() == 0 ? jamflow::campaign::campaign_command(camp) : 0;
-    } else if (*bnd_cmd) {
-      bnd.jamflow_executable = bnd_engine.empty() ? std::filesystem::canonical("/proc/self/exe").string()
-                                                  : std::filesystem::absolute(bnd_engine).string();
-      bnd.continuation = !bnd_fresh;
-      bnd.petsc_options = petsc_args;
-      // Like campaign: the probes are processes of their own, one rank drives them.
-      code = world_rank() == 0 ? jamflow::campaign::boundary_command(bnd) : 0;
-    } else if (*fp_cmd)
-      code = force_profile_command(fp_attraction, fp_debye, fp_smoothing, fp_cutoff, fp_ai, fp_aj, fp_out);
-  } catch (const CLI::ParseError& e) {
-    if (boundary_args && e.get_exit_code() != 0) {
-      report(std::string("boundary: ") + e.what());
-      code = 2;
-    } else if (world_rank() == 0)
-      code = app.exit(e);
-    else
-      code = e.get_exit_code();
-    if (code != 0) code = 2;
-  } catch (const jamflow::InputError& e) {
-    report(e.what());
-    code = jamflow::simulation::kBadInput;
-  } catch (const std::invalid_argument& e) {
-    report(std::string("jamflow: ") + e.what());
-    code = jamflow::simulation::kBadInput;
-  } catch (const std::exception& e) {
-    report(std::string("jamflow: ") + e.what());
-    code = jamflow::simulation::kFailed;
-  }
+  run.petsc_args = args.petsc_args;
+  // Registered in the order `jamflow --help` lists them.
+  const std::vector<Command> commands = {add_run(app, run),
+                                         add_fit(app),
+                                         add_diagram(app),
+                                         add_collect(app),
+                                         add_force_profile(app),
+                                         add_campaign(app, args.petsc_args),
+                                         add_boundary(app, args.petsc_args)};
+  int code = parse_and_dispatch(app, args.cli_argc, argv, commands, run);
   MPI_Bcast(&code, 1, MPI_INT, 0, PETSC_COMM_WORLD);
   PetscFinalize();
   return code;
