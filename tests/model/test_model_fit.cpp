@@ -10,6 +10,7 @@
 #include "synthetic.hpp"
 
 using namespace jamflow::model;
+using jamflow::model::testing::expect_frictional_within;
 using jamflow::model::testing::expect_within;
 using jamflow::model::testing::synthetic_table;
 using jamflow::model::testing::TruthSet;
@@ -44,12 +45,7 @@ TEST(ModelFit, TableFitRecoversKnownParameters) {
   const FrictionalFit& fr = *report.frictional;
   EXPECT_NEAR(fr.phi_J0.value, truth.frictional.phi_J0, 0.002);
   EXPECT_NEAR(fr.phi_Jmu.value, truth.frictional.phi_Jmu, 0.002);
-  expect_within(fr.phi_J0, truth.frictional.phi_J0, 3.0, "phi_J0");
-  expect_within(fr.phi_Jmu, truth.frictional.phi_Jmu, 3.0, "phi_Jmu");
-  expect_within(fr.alpha0, truth.frictional.alpha0, 3.0, "alpha0");
-  expect_within(fr.alpha_mu, truth.frictional.alpha_mu, 3.0, "alpha_mu");
-  expect_within(fr.f.sigma_star, truth.frictional.f.sigma_star, 3.0, "sigma_star");
-  expect_within(fr.f.beta, truth.frictional.f.beta, 3.0, "beta");
+  expect_frictional_within(fr, truth.frictional, 3.0);
 
   ASSERT_EQ(report.herschel_bulkley.size(), 5u);
   for (const HerschelBulkleyFit& hb : report.herschel_bulkley) {

@@ -19,6 +19,7 @@
 
 using namespace jamflow::model;
 namespace fs = std::filesystem;
+using jamflow::model::testing::expect_frictional_within;
 using jamflow::model::testing::expect_within;
 using jamflow::model::testing::log_space;
 using jamflow::model::testing::synthetic_row;
@@ -72,12 +73,7 @@ TEST(ModelFitSingh2018, RecoversKnownParameters) {
   ASSERT_TRUE(report.frictional.has_value());
   const FrictionalFit& fr = *report.frictional;
   EXPECT_EQ(fr.procedure, FrictionalProcedure::singh2018);
-  expect_within(fr.phi_J0, truth.phi_J0, 3.0, "phi_J0");
-  expect_within(fr.phi_Jmu, truth.phi_Jmu, 3.0, "phi_Jmu");
-  expect_within(fr.alpha0, truth.alpha0, 3.0, "alpha0");
-  expect_within(fr.alpha_mu, truth.alpha_mu, 3.0, "alpha_mu");
-  expect_within(fr.f.sigma_star, truth.f.sigma_star, 3.0, "sigma_star");
-  expect_within(fr.f.beta, truth.f.beta, 3.0, "beta");
+  expect_frictional_within(fr, truth, 3.0);
   ASSERT_TRUE(fr.frictionless_limit && fr.frictional_limit);
   EXPECT_EQ(fr.frictionless_limit->phi.size(), 5u);  // every curve reaches both limits
   EXPECT_EQ(fr.frictional_limit->phi.size(), 5u);
@@ -91,12 +87,7 @@ TEST(ModelFitSingh2018, RecoversTheTruthSetOfTheOtherTests) {
   const TruthSet truth;
   const FitReport report = fit_table(synthetic_table(truth), singh2018());
   const FrictionalFit& fr = *report.frictional;
-  expect_within(fr.phi_J0, truth.frictional.phi_J0, 3.0, "phi_J0");
-  expect_within(fr.phi_Jmu, truth.frictional.phi_Jmu, 3.0, "phi_Jmu");
-  expect_within(fr.alpha0, truth.frictional.alpha0, 3.0, "alpha0");
-  expect_within(fr.alpha_mu, truth.frictional.alpha_mu, 3.0, "alpha_mu");
-  expect_within(fr.f.sigma_star, truth.frictional.f.sigma_star, 3.0, "sigma_star");
-  expect_within(fr.f.beta, truth.frictional.f.beta, 3.0, "beta");
+  expect_frictional_within(fr, truth.frictional, 3.0);
   EXPECT_EQ(report.herschel_bulkley.size(), 5u);  // the HB fits run on top of it as before
 }
 

@@ -28,9 +28,7 @@
 #include "support/mpi_world.hpp"
 
 using namespace jamflow;
-namespace fs = std::filesystem;
-using jamflow::testing_support::world_rank;
-using jamflow::testing_support::world_size;
+using jamflow::testing_support::fresh_world_dir;
 
 namespace {
 
@@ -59,14 +57,7 @@ class ConstantPush final : public pairs::ForceKind {
 
 constexpr double kForce = 0.25, kGap = 0.1;
 
-std::string scratch(const std::string& name) {
-  const int size = world_size();
-  const std::string dir =
-      (fs::temp_directory_path() / ("jamflow_test_kind_np" + std::to_string(size) + "_" + name)).string();
-  if (world_rank() == 0) fs::remove_all(dir);
-  MPI_Barrier(MPI_COMM_WORLD);
-  return dir;
-}
+std::string scratch(const std::string& name) { return fresh_world_dir("kind", name); }
 
 const std::string kDefaultScene = std::string(JAMFLOW_SOURCE_DIR) + "/scenes/default.toml";
 

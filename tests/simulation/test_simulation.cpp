@@ -24,18 +24,13 @@
 
 using namespace jamflow;
 namespace fs = std::filesystem;
+using jamflow::testing_support::fresh_world_dir;
 using jamflow::testing_support::world_rank;
 using jamflow::testing_support::world_size;
 
 namespace {
 
-std::string scratch(const std::string& name) {
-  std::string dir =
-      (fs::temp_directory_path() / ("jamflow_test_sim_np" + std::to_string(world_size()) + "_" + name)).string();
-  if (world_rank() == 0) fs::remove_all(dir);
-  MPI_Barrier(MPI_COMM_WORLD);
-  return dir;
-}
+std::string scratch(const std::string& name) { return fresh_world_dir("sim", name); }
 
 std::vector<simulation::RheologyRow> read_rows(const std::string& dir) {
   std::ifstream f(dir + "/rheology.csv");

@@ -18,9 +18,7 @@
 #include "support/mpi_world.hpp"
 
 using namespace jamflow;
-namespace fs = std::filesystem;
-using jamflow::testing_support::world_rank;
-using jamflow::testing_support::world_size;
+using jamflow::testing_support::fresh_world_dir;
 
 namespace {
 
@@ -38,11 +36,7 @@ nlohmann::json run_and_read(const std::string& name, const std::vector<std::stri
                                    "output.checkpoint_interval=0"};
   sets.insert(sets.end(), extra.begin(), extra.end());
   const config::Scene scene = simulation::load_scene(src + "/scenes/validation.toml", sets);
-  const int size = world_size();
-  const std::string dir =
-      (fs::temp_directory_path() / ("jamflow_test_adapt_np" + std::to_string(size) + "_" + name)).string();
-  if (world_rank() == 0) fs::remove_all(dir);
-  MPI_Barrier(MPI_COMM_WORLD);
+  const std::string dir = fresh_world_dir("adapt", name);
   simulation::RunOptions o;
   o.out_dir = dir;
   o.quiet = true;
