@@ -20,29 +20,17 @@
 #include "jamflow/simulation/run.hpp"
 #include "jamflow/simulation/statistics.hpp"
 
+#include "support/mpi_world.hpp"
+
 using namespace jamflow;
 namespace fs = std::filesystem;
+using jamflow::testing_support::fresh_world_dir;
+using jamflow::testing_support::world_rank;
+using jamflow::testing_support::world_size;
 
 namespace {
 
-int world_rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
-
-std::string scratch(const std::string& name) {
-  std::string dir =
-      (fs::temp_directory_path() / ("jamflow_test_sim_np" + std::to_string(world_size()) + "_" + name)).string();
-  if (world_rank() == 0) fs::remove_all(dir);
-  MPI_Barrier(MPI_COMM_WORLD);
-  return dir;
-}
+std::string scratch(const std::string& name) { return fresh_world_dir("sim", name); }
 
 std::vector<simulation::RheologyRow> read_rows(const std::string& dir) {
   std::ifstream f(dir + "/rheology.csv");
