@@ -17,5 +17,6 @@ find_program(JAMFLOW_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(JAMFLOW_CLANG_FORMAT)
   add_test(NAME lint_format COMMAND ${JAMFLOW_PYTHON} ${PROJECT_SOURCE_DIR}/tools/check_format.py
            --root ${PROJECT_SOURCE_DIR} --clang-format ${JAMFLOW_CLANG_FORMAT})
-  set_tests_properties(lint_format PROPERTIES TIMEOUT 120 LABELS "lint;unit")
+  # clang-format over every source takes 20 s on a quiet core and over 100 s on a loaded one.
+  set_tests_properties(lint_format PROPERTIES TIMEOUT 300 LABELS "lint;unit")
 endif()
