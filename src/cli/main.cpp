@@ -82,16 +82,23 @@ int run_command(const RunArgs& a) {
   o.petsc_prefix = "";
   try {
     if (!a.restart.empty()) {
+      // A restart continues the run its folder describes; what would change it is refused,
+      // not ignored (docs/output-formats.md, checkpoint.h5: edit DIR/scene.toml instead).
+      const char* extra = !a.scene.empty()           ? "a scene file"
+                          : !a.sets.empty()          ? "--set"
+                          : !a.continue_from.empty() ? "--continue-from"
+                                                     : nullptr;
+      if (extra) {
+        report(std::string("jamflow run: --restart DIR continues the run as DIR/scene.toml says; ") + extra +
+               " does not apply (edit DIR/scene.toml instead)");
+        return jamflow::simulation::kBadInput;
+      }
       const auto scene = jamflow::simulation::load_scene(a.restart + "/scene.toml");
       use_petsc_options(scene, a.petsc_args);
       return jamflow::simulation::restart_run(PETSC_COMM_WORLD, a.restart, o);
     }
     if (a.scene.empty()) {
       report("jamflow run: a scene file is required (or --restart DIR)");
-      return jamflow::simulation::kBadInput;
-    }
-    if (!a.continue_from.empty() && !a.restart.empty()) {
-      report("jamflow run: --continue-from and --restart exclude each other (allowed: one of them)");
       return jamflow::simulation::kBadInput;
     }
     std::vector<std::string> sets = a.sets;

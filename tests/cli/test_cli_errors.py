@@ -24,6 +24,11 @@ cases = [
     (["run", scene, "--set", "particles.count=12"], "box edge"),  # box too small for the pair range
     (["run", "--restart", os.path.join(work, "nowhere")], "cannot read"),
     (["run", scene, "--continue-from", os.path.join(work, "nowhere")], "--continue-from"),
+    # A restart continues its folder's run: what would change it is refused, not ignored.
+    (["run", "--restart", os.path.join(work, "nowhere"), "--set", "shear.strain=2"], "--set does not apply"),
+    (["run", scene, "--restart", os.path.join(work, "nowhere")], "a scene file does not apply"),
+    (["run", "--restart", os.path.join(work, "nowhere"), "--continue-from", os.path.join(work, "x")],
+     "--continue-from does not apply"),
 ]
 failures = 0
 # A run that fails (overlap blow-up: contacts far too soft for the stress) exits 3 with a
