@@ -30,9 +30,10 @@ def read_csv(path, required=()):
     if not os.path.isfile(path):
         fail(f"cannot open '{path}'")
     with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
+        reader = csv.DictReader(handle)
+        rows = list(reader)
         columns = {}
-        names = rows[0].keys() if rows else []
+        names = reader.fieldnames or []  # a header-only table has its columns, empty
     for name in names:
         values = [row[name] for row in rows]
         if name in STRING_COLUMNS:
