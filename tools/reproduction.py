@@ -12,11 +12,20 @@ paper's figures and verdicts from the collected table.
 
 `run` runs the campaign parts (campaigns/reproduction/r*.toml) one after the other with
 `jamflow campaign PART --jobs 1`: one point at a time on one core. The runner is resumable
-(docs/campaigns.md section 4), so the same command continues an interrupted campaign.
+(docs/campaigns.md section 4), so the same command continues an interrupted campaign. Before it
+starts, `run` restores the committed state into runs/reproduction/ (`restore`), so that a fresh clone
+or a new machine continues the campaign instead of starting it again.
+
+`restore` writes, for every committed point docs/reproduction/points/<part>/<point>/ whose run folder
+has neither summary.json nor checkpoint.h5, the point's summary.json and timings.json (the runner then
+counts it finished) and, where one was kept, its final configuration (the next point of its chain
+continues from it).
 
 `harvest` copies every finished point's summary.json and timings.json from
 runs/reproduction/<part>/<point>/ to docs/reproduction/points/<part>/<point>/ (small files,
-committed), then writes docs/reproduction/flow_curves.csv: `jamflow collect`'s columns
+committed), and the final configuration, gzipped, of each finished point of a chain whose top stress
+has not finished yet (the continuation sources the rest of the chain may need; deleted once the chain
+is complete), then writes docs/reproduction/flow_curves.csv: `jamflow collect`'s columns
 (docs/output-formats.md) with run_dir relative to the repository, plus what each point cost
 and why it ended (seed, strain, steps, wall_seconds of the whole run and its basis wall_basis,
 cpu_seconds_per_strain, end_reason, version) and eta_r's error from its autocorrelation time with the decorrelation strain
@@ -42,13 +51,16 @@ Exit status: 0 done, 2 bad input (missing table or campaign folder), 1 a figure 
 import argparse
 import csv
 import glob
+import gzip
 import io
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
 import tempfile
+import tomllib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PARTS = ["r1_phi056", "r6_seeds", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]  # run order
@@ -62,7 +74,88 @@ def default_jamflow():
     return os.path.join(ROOT, "build", "src", "cli", "jamflow")
 
 
+CONFIG = "final_configuration.dat"
+KEPT_CONFIG = CONFIG + ".gz"
+
+
+def chain_of(point_name):
+    """The chain a point belongs to: its folder name without the stress (docs/campaigns.md section 3)."""
+    return re.sub(r"_stress[^_]+$", "", point_name)
+
+
+def top_stress(part):
+    """The largest |stress| of a campaign part's stress axis (its chains end there)."""
+    with open(os.path.join(ROOT, "campaigns", "reproduction", part + ".toml"), "rb") as f:
+        axis = tomllib.load(f)["sweep"]["shear.stress"]
+    values = [axis["log_to"], axis["log_from"]] if isinstance(axis, dict) else axis
+    return max(abs(float(v)) for v in values)
+
+
+def stress_of(point_name):
+    m = re.search(r"_stress([^_]+)$", point_name)
+    return abs(float(m.group(1))) if m else None
+
+
+def incomplete_chains(part, finished_names):
+    """Chains of `part` that have finished points but not their top-stress one."""
+    top = top_stress(part)
+    chains = {chain_of(n) for n in finished_names}
+    done = {chain_of(n) for n in finished_names if stress_of(n) is not None and stress_of(n) >= top * (1 - 1e-4)}
+    return chains - done
+
+
+def restore(args=None):
+    restored = configs = 0
+    for dest in sorted(glob.glob(os.path.join(DOCS, "points", "*", "*"))):
+        if not os.path.isfile(os.path.join(dest, "summary.json")):
+            continue
+        point = os.path.join(RUNS, os.path.basename(os.path.dirname(dest)), os.path.basename(dest))
+        if os.path.exists(os.path.join(point, "summary.json")) or os.path.exists(os.path.join(point, "checkpoint.h5")):
+            continue
+        os.makedirs(point, exist_ok=True)
+        kept = os.path.join(dest, KEPT_CONFIG)
+        if os.path.exists(kept):
+            with gzip.open(kept, "rb") as src, open(os.path.join(point, CONFIG + ".tmp"), "wb") as out:
+                shutil.copyfileobj(src, out)
+            os.replace(os.path.join(point, CONFIG + ".tmp"), os.path.join(point, CONFIG))
+            configs += 1
+        # summary.json last: it is what marks the point finished for the runner.
+        for f in ("timings.json", "summary.json"):
+            if os.path.exists(os.path.join(dest, f)):
+                shutil.copyfile(os.path.join(dest, f), os.path.join(point, f + ".tmp"))
+                os.replace(os.path.join(point, f + ".tmp"), os.path.join(point, f))
+        restored += 1
+    print(f"restore: {restored} committed points into {relative(RUNS)} ({configs} with their final configuration)")
+    return 0
+
+
+def keep_configurations():
+    """Gzipped final configurations of the finished points of incomplete chains, in their committed
+    point folders; those of complete chains are removed (git keeps them)."""
+    kept = 0
+    for part_dir in sorted(glob.glob(os.path.join(DOCS, "points", "*"))):
+        part = os.path.basename(part_dir)
+        names = [os.path.basename(d) for d in glob.glob(os.path.join(part_dir, "*"))
+                 if os.path.isfile(os.path.join(d, "summary.json"))]
+        open_chains = incomplete_chains(part, names) if os.path.exists(
+            os.path.join(ROOT, "campaigns", "reproduction", part + ".toml")) else set()
+        for name in names:
+            dest = os.path.join(part_dir, name, KEPT_CONFIG)
+            source = os.path.join(RUNS, part, name, CONFIG)
+            if chain_of(name) not in open_chains:
+                if os.path.exists(dest):
+                    os.remove(dest)
+                continue
+            if os.path.exists(source) and not os.path.exists(dest):
+                with open(source, "rb") as src, gzip.GzipFile(dest + ".tmp", "wb", mtime=0) as out:
+                    shutil.copyfileobj(src, out)
+                os.replace(dest + ".tmp", dest)
+            kept += os.path.exists(dest)
+    return kept
+
+
 def run(args):
+    restore()
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_mpi_yield_when_idle="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     worst = 0
@@ -130,9 +223,19 @@ def extra_columns(summary, timings, point):
     }
 
 
+def committed_rows():
+    """The committed table's rows by run_dir (values harvest cannot recompute for a restored point)."""
+    path = os.path.join(DOCS, "flow_curves.csv")
+    if not os.path.exists(path):
+        return {}
+    with open(path, newline="") as f:
+        return {r["run_dir"].rstrip("/"): r for r in csv.DictReader(f)}
+
+
 def harvest(args):
     rows_extra = {}
     dirs = []
+    previous = committed_rows()
     for part, name, point in finished_points():
         dest = os.path.join(DOCS, "points", part, name)
         os.makedirs(dest, exist_ok=True)
@@ -146,7 +249,12 @@ def harvest(args):
             with open(os.path.join(point, "timings.json")) as f:
                 timings = json.load(f)
         rel = os.path.relpath(dest, ROOT)
-        rows_extra[rel] = extra_columns(summary, timings, point)
+        extra = extra_columns(summary, timings, point)
+        # A restored point has no rheology.csv: an older run's correlated error stays as committed.
+        for k in ("eta_r_err_correlated", "decorrelation_strain"):
+            if extra[k] == "" and previous.get(rel, {}).get(k):
+                extra[k] = previous[rel][k]
+        rows_extra[rel] = extra
         dirs.append(dest)
     if not dirs:
         print("harvest: no finished point yet")
@@ -165,7 +273,9 @@ def harvest(args):
         w.writeheader()
         w.writerows(out_rows)
     os.replace(tmp, os.path.join(DOCS, "flow_curves.csv"))
-    print(f"harvest: {len(out_rows)} points -> docs/reproduction/flow_curves.csv")
+    kept = keep_configurations()
+    print(f"harvest: {len(out_rows)} points -> docs/reproduction/flow_curves.csv; "
+          f"{kept} final configurations kept for incomplete chains")
     return 0
 
 
@@ -268,6 +378,7 @@ def main():
     r = sub.add_parser("run")
     r.add_argument("--jamflow", default=default_jamflow())
     r.add_argument("--parts", nargs="+", default=PARTS, choices=PARTS)
+    sub.add_parser("restore", help="committed points -> runs/reproduction (run does it first)")
     h = sub.add_parser("harvest")
     h.add_argument("--jamflow", default=default_jamflow())
     table = os.path.join(DOCS, "flow_curves.csv")
@@ -285,7 +396,7 @@ def main():
         p.add_argument("--jamflow", default=default_jamflow(), help="jamflow binary (fit, diagram, force-profile)")
         p.add_argument("--campaigns", default=campaigns, help="campaign files (what each part will supply)")
     args = ap.parse_args()
-    return {"run": run, "harvest": harvest, "figures": figures, "verdicts": verdicts}[args.cmd](args)
+    return {"run": run, "restore": restore, "harvest": harvest, "figures": figures, "verdicts": verdicts}[args.cmd](args)
 
 
 if __name__ == "__main__":

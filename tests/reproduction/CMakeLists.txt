@@ -12,3 +12,8 @@ add_test(NAME reproduction_committed_table
                  ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_committed_table.py $<TARGET_FILE:jamflow>
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/committed_table)
 set_tests_properties(reproduction_committed_table PROPERTIES TIMEOUT 300 LABELS "unit")
+# The campaign's committed state restores on a new machine (restore, kept final configurations).
+add_test(NAME reproduction_campaign_state
+         COMMAND ${JAMFLOW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_campaign_state.py ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/campaign_state)
+set_tests_properties(reproduction_campaign_state PROPERTIES TIMEOUT 60 LABELS "unit")
