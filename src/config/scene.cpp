@@ -37,13 +37,6 @@ namespace {
 template <class E>
 struct Choices;
 template <>
-struct Choices<ContactStiffness> {
-  static constexpr std::array<std::pair<ContactStiffness, const char*>, 3> list{
-      {{ContactStiffness::adaptive, "adaptive"},
-       {ContactStiffness::fixed, "fixed"},
-       {ContactStiffness::stress, "stress"}}};
-};
-template <>
 struct Choices<LubricationModel> {
   static constexpr std::array<std::pair<LubricationModel, const char*>, 3> list{
       {{LubricationModel::tangential, "tangential"},
@@ -86,7 +79,6 @@ std::string name_of(E v) {
 
 }  // namespace
 
-std::string to_string(ContactStiffness v) { return name_of(v); }
 std::string to_string(LubricationModel v) { return name_of(v); }
 std::string to_string(RotationalStresslet v) { return name_of(v); }
 std::string to_string(ShearControl v) { return name_of(v); }
@@ -387,15 +379,6 @@ std::vector<Field> make_fields() {
       .real("small_volume_share", &S::Particles::small_volume_share, "(0, 1)")
       .integer("seed", &S::Particles::seed, ">= 0")
       .text("configuration", &S::Particles::configuration, kConfigurationAllowed);
-  section(f, "contact", &S::contact)
-      .real("friction", &S::Contact::friction, "[0, 10]")
-      .choice("stiffness", &S::Contact::stiffness)
-      .real("kn", &S::Contact::kn, "(0, 1e9]")
-      .real("kn_per_stress", &S::Contact::kn_per_stress, "> 0")
-      .real("kt_ratio", &S::Contact::kt_ratio, "[0, 10]")
-      .real("overlap_target", &S::Contact::overlap_target, "(0, 0.2]")
-      .real("relaxation_time", &S::Contact::relaxation_time, "> 0")
-      .integer("adapt_steps", &S::Contact::adapt_steps, "[1, 1000000000]");
   section(f, "lubrication", &S::lubrication)
       .choice("model", &S::Lubrication::model)
       .real("regularisation", &S::Lubrication::regularisation, "(0, 0.1]")
@@ -457,37 +440,97 @@ std::vector<Field> make_fields() {
   return f;
 }
 
-/// A key of a declared section: its value lives in Scene::declared, keyed "section.key".
+/// Largest integer magnitude a declared integer may take: every one up to it is exact in the
+/// double that Scene::declared holds.
+constexpr std::int64_t kLargestExactInteger = std::int64_t{1} << 53;
+
+/// A key of a declared section: its value lives in Scene::declared, keyed "section.key" (a
+/// boolean as 0 or 1, an integer exactly, a choice as the index of its name).
 Field declared_field(const std::string& section, const DeclaredKey& k) {
+  using T = DeclaredKey::Type;
   const std::string name = section + "." + k.key;
-  const bool boolean = k.type == DeclaredKey::Type::boolean;
-  const std::string allowed = boolean ? "true, false" : k.allowed;
   auto value = [name, d = k.default_value](const Scene& s) {
     const auto it = s.declared.values.find(name);
     return it == s.declared.values.end() ? d : it->second;
   };
-  auto text = [boolean](double v) { return boolean ? std::string(v != 0.0 ? "true" : "false") : format_float(v); };
-  Field f;
-  f.doc = KeyDescription{section, k.key, boolean ? "boolean" : "float", text(k.default_value), allowed, k.meaning};
-  if (boolean) {
-    f.read = [name, allowed](const toml::node& n, Scene& s) {
-      if (!n.is_boolean()) fail(name, "expected a boolean, got " + describe(n), allowed);
-      s.declared.values[name] = n.as_boolean()->get() ? 1.0 : 0.0;
-    };
-  } else {
-    const Range range(allowed);  // std::invalid_argument for a range config cannot read
-    if (!range.contains(k.default_value))
-      throw std::logic_error("scene schema: " + name + ": default " + text(k.default_value) + " is outside " + allowed);
-    f.read = [name, range](const toml::node& n, Scene& s) { s.declared.values[name] = read_float(n, name, range, {}); };
-  }
-  f.toml_text = [value, text](const Scene& s) { return std::optional<std::string>(text(value(s))); };
-  f.json = [value, boolean](const Scene& s) {
-    return boolean ? nlohmann::json(value(s) != 0.0) : nlohmann::json(value(s));
+  auto schema_error = [&](const std::string& problem) {
+    return std::logic_error("scene schema: " + name + ": " + problem);
   };
+  Field f;
+  switch (k.type) {
+    case T::boolean: {
+      const std::string allowed = "true, false";
+      f.doc = KeyDescription{section, k.key, "boolean", k.default_value != 0.0 ? "true" : "false", allowed, k.meaning};
+      f.read = [name, allowed](const toml::node& n, Scene& s) {
+        if (!n.is_boolean()) fail(name, "expected a boolean, got " + describe(n), allowed);
+        s.declared.values[name] = n.as_boolean()->get() ? 1.0 : 0.0;
+      };
+      f.toml_text = [value](const Scene& s) { return std::optional<std::string>(value(s) != 0.0 ? "true" : "false"); };
+      f.json = [value](const Scene& s) { return nlohmann::json(value(s) != 0.0); };
+      break;
+    }
+    case T::real: {
+      const Range range(k.allowed);  // std::invalid_argument for a range config cannot read
+      if (!range.contains(k.default_value))
+        throw schema_error("default " + format_float(k.default_value) + " is outside " + k.allowed);
+      f.doc = KeyDescription{section, k.key, "float", format_float(k.default_value), k.allowed, k.meaning};
+      f.read = [name, range](const toml::node& n, Scene& s) {
+        s.declared.values[name] = read_float(n, name, range, {});
+      };
+      f.toml_text = [value](const Scene& s) { return std::optional<std::string>(format_float(value(s))); };
+      f.json = [value](const Scene& s) { return nlohmann::json(value(s)); };
+      break;
+    }
+    case T::integer: {
+      const Range range(k.allowed);
+      const double d = k.default_value;
+      if (!range.contains(d) || d != std::trunc(d) || std::abs(d) > static_cast<double>(kLargestExactInteger))
+        throw schema_error("default " + format_float(d) + " is not an integer in " + k.allowed);
+      auto text = [](double v) { return std::to_string(static_cast<std::int64_t>(v)); };
+      f.doc = KeyDescription{section, k.key, "integer", text(d), k.allowed, k.meaning};
+      f.read = [name, range](const toml::node& n, Scene& s) {
+        const std::int64_t v = read_integer<std::int64_t>(n, name, range);
+        if (v > kLargestExactInteger || v < -kLargestExactInteger)
+          fail(name, std::to_string(v) + " is out of range", range.text());
+        s.declared.values[name] = static_cast<double>(v);
+      };
+      f.toml_text = [value, text](const Scene& s) { return std::optional<std::string>(text(value(s))); };
+      f.json = [value](const Scene& s) { return nlohmann::json(static_cast<std::int64_t>(value(s))); };
+      break;
+    }
+    case T::choice: {
+      const std::vector<std::string> choices = k.choices;
+      std::string allowed;
+      for (const auto& c : choices) allowed += (allowed.empty() ? "" : ", ") + quoted(c);
+      const double d = k.default_value;
+      if (choices.empty() || d != std::trunc(d) || d < 0.0 || d >= static_cast<double>(choices.size()))
+        throw schema_error("default index " + format_float(d) + " is not one of " + std::to_string(choices.size()) +
+                           " choices");
+      // An index outside the list (a Scene edited by hand) reads as "?", as config's own enums do.
+      auto word = [choices](double v) {
+        return v >= 0.0 && v < static_cast<double>(choices.size()) ? choices[static_cast<std::size_t>(v)]
+                                                                   : std::string("?");
+      };
+      f.doc = KeyDescription{section, k.key, "string", quoted(word(d)), allowed, k.meaning};
+      f.read = [name, allowed, choices](const toml::node& n, Scene& s) {
+        const std::string w = read_string(n, name, allowed);
+        for (std::size_t i = 0; i < choices.size(); ++i)
+          if (w == choices[i]) {
+            s.declared.values[name] = static_cast<double>(i);
+            return;
+          }
+        fail(name, quoted(w) + " is not one of the choices", allowed);
+      };
+      f.toml_text = [value, word](const Scene& s) { return std::optional<std::string>(quoted(word(value(s)))); };
+      f.json = [value, word](const Scene& s) { return nlohmann::json(word(value(s))); };
+      break;
+    }
+  }
   return f;
 }
 
-/// config's own keys, with the schema's sections after [contact] (docs/scene-keys.md order).
+/// config's own keys, with the schema's sections after [particles] (docs/scene-keys.md order:
+/// [contact], [repulsion], [attraction] are the force kinds').
 std::vector<Field> fields(const SceneSchema& schema) {
   static const std::vector<Field> own = make_fields();
   std::vector<Field> declared;
@@ -498,8 +541,8 @@ std::vector<Field> fields(const SceneSchema& schema) {
   }
   std::vector<Field> out;
   auto after = own.begin();
-  while (after != own.end() && after->doc.section != "contact") ++after;
-  while (after != own.end() && after->doc.section == "contact") ++after;
+  while (after != own.end() && after->doc.section != "particles") ++after;
+  while (after != own.end() && after->doc.section == "particles") ++after;
   out.insert(out.end(), own.begin(), after);
   out.insert(out.end(), declared.begin(), declared.end());
   out.insert(out.end(), after, own.end());
@@ -639,11 +682,11 @@ void check_cross_keys(const Scene& s) {
     fail("shear.stress", "required when shear.control = \"stress\"", signed_range);
   if (s.shear.control == ShearControl::rate && !s.shear.rate)
     fail("shear.rate", "required when shear.control = \"rate\"", signed_range);
-  // LF_DEM allows stiffnesses in stress units ("kn = ...s") only under stress control
-  // (docs/method.md section 1): under rate control there is no imposed stress to scale by.
-  if (s.contact.stiffness == ContactStiffness::stress && s.shear.control != ShearControl::stress)
-    fail("contact.stiffness", "\"stress\" needs shear.control = \"stress\"",
-         "\"adaptive\", \"fixed\" under rate control");
+  // The declared sections' own checks (simulation's: contact.stiffness = "stress" needs stress
+  // control), in their place among config's.
+  if (s.declared.schema)
+    for (const auto& sec : *s.declared.schema)
+      if (sec.check) sec.check(s);
   if (s.integrator.initial_dt > s.integrator.max_dt)
     fail("integrator.initial_dt",
          format_float(s.integrator.initial_dt) + " is above integrator.max_dt = " + format_float(s.integrator.max_dt),
@@ -762,14 +805,6 @@ std::vector<std::string> petsc_options(const Scene& scene) {
   std::vector<std::string> tokens;
   for (std::string token; in >> token;) tokens.push_back(token);
   return tokens;
-}
-
-double initial_normal_stiffness(const Scene& scene) {
-  // LF_DEM "kn = Xs": a spring constant proportional to the imposed stress
-  // (docs/method.md section 1, "A force in s units is multiplied by |sigma_target|").
-  if (scene.contact.stiffness == ContactStiffness::stress)
-    return scene.contact.kn_per_stress * std::abs(scene.shear.stress.value_or(0.0));
-  return scene.contact.kn;
 }
 
 std::vector<KeyDescription> scene_keys(const SceneSchema& schema) {

@@ -11,6 +11,10 @@ namespace {
 
 /// Contact springs, normal and Coulomb tangential (docs/method.md sections 3.2, 3.4), on
 /// touching pairs (h <= 0). Snapshot normal force: the compressive normal part, -F_i.n.
+/// Its section [contact] also holds the keys read outside the kernel: the normal dashpot's
+/// relaxation time (InteractionModel::contact, read by the resistance assembly) and the
+/// stiffness control (stiffness, kn, kn_per_stress, overlap_target, adapt_steps), which
+/// simulation reads through simulation::contact_settings (the run sets and adapts kn).
 class ContactSprings final : public ForceKind {
  public:
   std::string name() const override { return "contact"; }
@@ -26,6 +30,38 @@ class ContactSprings final : public ForceKind {
   }
   double normal_force(const PairState& p, const interactions::PairForceTorque& f) const override {
     return -dot(f.fi, p.n);
+  }
+  std::vector<KindParameter> parameters() const override {
+    using T = KindParameter::Type;
+    return {{"friction", T::real, 1.0, "[0, 10]", "Coulomb friction coefficient mu (dimensionless)", ""},
+            {"stiffness",
+             T::choice,
+             0.0,
+             "",
+             "how kn is set: adapted to keep the largest overlap near `overlap_target`, fixed at `kn`, or "
+             "`kn_per_stress * abs(shear.stress)` (stress control only)",
+             "",
+             {"adaptive", "fixed", "stress"}},
+            {"kn", T::real, 1e4, "(0, 1e9]",
+             "normal spring constant in F0/a: the fixed value, or the initial value for adaptive", ""},
+            {"kn_per_stress", T::real, 1000.0, "> 0",
+             "kn per unit imposed stress, in (F0/a)/sigma0, for stiffness = \"stress\" (LF_DEM \"kn = Xs\" is "
+             "kn_per_stress = X/(6 pi))",
+             ""},
+            {"kt_ratio", T::real, 0.5, "[0, 10]", "tangential/normal spring constant kt/kn", ""},
+            {"overlap_target", T::real, 0.03, "(0, 0.2]", "target largest overlap for adaptive stiffness", "a"},
+            {"relaxation_time", T::real, 1e-3, "> 0", "normal dashpot relaxation time tau_n", "6 pi eta0 a^2/F0"},
+            {"adapt_steps", T::integer, 1000.0, "[1, 1000000000]",
+             "adaptive stiffness: kn also adapts after this many steps without an output row, so that a creeping or "
+             "arresting run, whose rows are rare, does not keep a stiffness that holds dt far too small "
+             "(docs/flow-states.md, \"Contact stiffness\")",
+             ""}};
+  }
+  /// The kernel's values; kn (kt = kt_ratio kn) is set afterwards by the stiffness control.
+  void configure(InteractionModel& m) const override {
+    m.contact.mu = m.parameter("contact.friction");
+    m.kt_ratio = m.parameter("contact.kt_ratio");
+    m.contact.relaxation_time_n = m.parameter("contact.relaxation_time");
   }
 };
 

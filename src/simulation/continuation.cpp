@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "jamflow/simulation/model_from_scene.hpp"
+
 namespace jamflow::simulation {
 
 namespace {
@@ -40,14 +42,14 @@ std::vector<std::string> continuation_overrides(const std::string& previous_dir,
   const fs::path conf = fs::absolute(fs::path(previous_dir) / "final_configuration.dat");
   if (!fs::exists(conf)) refuse(previous_dir, "no final_configuration.dat (the run did not finish)");
   std::vector<std::string> sets = {"particles.configuration=\"" + conf.string() + "\""};
-  if (scene.contact.stiffness != config::ContactStiffness::adaptive) return sets;
+  if (contact_settings(scene).stiffness != ContactStiffness::adaptive) return sets;
   auto [kn, previous_stress] = final_stiffness_and_stress(previous_dir);
   // Contact forces ~ kn x overlap and scale with the stress: rescaling kn with the stress lets
   // the inherited overlaps carry the new stress level at once (the adaptation then refines it).
   const bool scalable = scene.shear.control == config::ShearControl::stress && scene.shear.stress &&
                         std::abs(previous_stress) > 0.0;
   if (scalable) kn *= std::abs(*scene.shear.stress / previous_stress);
-  kn = std::clamp(kn, config::kAdaptiveKnMin, config::kAdaptiveKnMax);
+  kn = std::clamp(kn, kAdaptiveKnMin, kAdaptiveKnMax);
   sets.push_back(fmt::format("contact.kn={:.17g}", kn));
   return sets;
 }

@@ -1,6 +1,7 @@
 // Scene -> module options (include/jamflow/simulation/model_from_scene.hpp).
 #include "jamflow/simulation/model_from_scene.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "jamflow/pairs/kinds.hpp"
@@ -17,7 +18,31 @@ pairs::ForceKinds kinds_with(const pairs::ForceKinds& extra) {
 config::DeclaredKey declared_key(const pairs::KindParameter& p) {
   using T = pairs::KindParameter::Type;
   using D = config::DeclaredKey::Type;
-  return {p.key, p.type == T::boolean ? D::boolean : D::real, p.default_value, p.allowed, p.meaning()};
+  D type = D::real;
+  switch (p.type) {
+    case T::real: type = D::real; break;
+    case T::boolean: type = D::boolean; break;
+    case T::integer: type = D::integer; break;
+    case T::choice: type = D::choice; break;
+  }
+  return {p.key, type, p.default_value, p.allowed, p.meaning(), p.choices};
+}
+
+/// The contact kind of the standard list (its declarations: ContactSprings::parameters).
+const pairs::ForceKind& contact_kind() {
+  static const pairs::ForceKinds kinds = pairs::standard_force_kinds();
+  for (const auto& k : kinds)
+    if (k->name() == "contact") return *k;
+  throw std::logic_error("simulation: no standard force kind named 'contact'");
+}
+
+/// LF_DEM allows stiffnesses in stress units ("kn = ...s") only under stress control
+/// (docs/method.md section 1): under rate control there is no imposed stress to scale by.
+void check_contact(const config::Scene& s) {
+  if (contact_settings(s).stiffness == ContactStiffness::stress && s.shear.control != config::ShearControl::stress)
+    throw config::SceneError(
+        "scene: contact.stiffness: \"stress\" needs shear.control = \"stress\"; allowed: \"adaptive\", \"fixed\" "
+        "under rate control");
 }
 
 /// Each kind's parameters, from its scene section or its default, then its configure().
@@ -46,6 +71,7 @@ config::SceneSchema scene_schema(const pairs::ForceKinds& extra) {
         throw std::logic_error("scene schema: two force kinds declare the section [" + kind->name() + "]");
     config::DeclaredSection section{kind->name(), {}};
     for (const auto& p : parameters) section.keys.push_back(declared_key(p));
+    if (kind->name() == "contact") section.check = check_contact;
     schema.push_back(std::move(section));
   }
   return schema;
@@ -76,13 +102,63 @@ pairs::InteractionModel model_from_scene(const config::Scene& s, const pairs::Fo
   m.rotational = s.lubrication.rotational_stresslet == config::RotationalStresslet::lfdem
                      ? interactions::RotationalStresslet::lfdem_ym
                      : interactions::RotationalStresslet::jeffrey_yh;
-  m.kt_ratio = s.contact.kt_ratio;
-  m.contact.mu = s.contact.friction;
-  m.contact.relaxation_time_n = s.contact.relaxation_time;
+  configure_kinds(s, m);  // contact: mu, kt_ratio, relaxation time (before kt = kt_ratio kn below)
   m.contact.delta = s.lubrication.regularisation;
-  m.set_normal_stiffness(config::initial_normal_stiffness(s));
-  configure_kinds(s, m);
+  m.set_normal_stiffness(initial_normal_stiffness(s));
   return m;
+}
+
+std::string to_string(ContactStiffness v) {
+  switch (v) {
+    case ContactStiffness::adaptive: return "adaptive";
+    case ContactStiffness::fixed: return "fixed";
+    case ContactStiffness::stress: return "stress";
+  }
+  return "?";
+}
+
+ContactSettings contact_settings(const config::Scene& s) {
+  const auto parameters = contact_kind().parameters();
+  auto declaration = [&](const std::string& key) -> const pairs::KindParameter& {
+    for (const auto& p : parameters)
+      if (p.key == key) return p;
+    throw std::logic_error("simulation: the contact kind declares no parameter '" + key + "'");
+  };
+  auto value = [&](const std::string& key) {
+    const auto it = s.declared.values.find("contact." + key);
+    return it != s.declared.values.end() ? it->second : declaration(key).default_value;
+  };
+  ContactSettings c;
+  c.friction = value("friction");
+  // The choice is held as the index of its name (pairs::KindParameter); the names decide.
+  const auto& names = declaration("stiffness").choices;
+  const double index = value("stiffness");
+  const std::string name = index >= 0.0 && index < static_cast<double>(names.size())
+                               ? names[static_cast<std::size_t>(index)]
+                               : std::string("?");
+  if (name == to_string(ContactStiffness::adaptive))
+    c.stiffness = ContactStiffness::adaptive;
+  else if (name == to_string(ContactStiffness::fixed))
+    c.stiffness = ContactStiffness::fixed;
+  else if (name == to_string(ContactStiffness::stress))
+    c.stiffness = ContactStiffness::stress;
+  else
+    throw std::logic_error("simulation: contact.stiffness '" + name + "' is not a known stiffness control");
+  c.kn = value("kn");
+  c.kn_per_stress = value("kn_per_stress");
+  c.kt_ratio = value("kt_ratio");
+  c.overlap_target = value("overlap_target");
+  c.relaxation_time = value("relaxation_time");
+  c.adapt_steps = static_cast<int>(value("adapt_steps"));
+  return c;
+}
+
+double initial_normal_stiffness(const config::Scene& scene) {
+  // LF_DEM "kn = Xs": a spring constant proportional to the imposed stress
+  // (docs/method.md section 1, "A force in s units is multiplied by |sigma_target|").
+  const ContactSettings c = contact_settings(scene);
+  if (c.stiffness == ContactStiffness::stress) return c.kn_per_stress * std::abs(scene.shear.stress.value_or(0.0));
+  return c.kn;
 }
 
 dynamics::StepSettings step_settings(const config::Scene& s) {

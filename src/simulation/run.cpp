@@ -72,7 +72,8 @@ class Run {
  public:
   Run(MPI_Comm comm, config::Scene scene, RunOptions options)
       : comm_(comm), scene_(std::move(scene)), opt_(std::move(options)), paths_{opt_.out_dir},
-        model_(model_from_scene(scene_, opt_.extra_forces)), agreement_(comm, "jamflow run") {
+        model_(model_from_scene(scene_, opt_.extra_forces)), contact_(contact_settings(scene_)),
+        agreement_(comm, "jamflow run") {
     MPI_Comm_rank(comm_, &rank_);
     MPI_Comm_size(comm_, &size_);
     faults_ = FaultInjector::from_environment(rank_, opt_.out_dir);
@@ -98,6 +99,7 @@ class Run {
   RunOptions opt_;
   Paths paths_;
   pairs::InteractionModel model_;
+  ContactSettings contact_;  ///< [contact]: the stiffness control (kn itself lives in model_)
   /// Every rank stops together when any fails (docs/architecture.md, "Failure protocol").
   parallel::FailureAgreement agreement_;
   std::optional<FaultInjector> faults_;  ///< test-only (JAMFLOW_INJECT_FAULT)
@@ -319,7 +321,7 @@ void Run::write_row() {
   });
   // Adapt on the overlaps since the last adaptation: the row interval's, unless a slow run
   // adapted between rows (adapt_steps).
-  if (rows_.size() > 1 && scene_.contact.stiffness == config::ContactStiffness::adaptive)
+  if (rows_.size() > 1 && contact_.stiffness == ContactStiffness::adaptive)
     adapt_stiffness(std::max(o.max_overlap, clocks_.since_adaptation.max_overlap));
   clocks_.interval = Interval{};
   clocks_.since_adaptation = AdaptationWindow{};
@@ -330,8 +332,8 @@ void Run::adapt_stiffness(double max_overlap) {
   // Overlap ~ force / kn: scale kn towards target, limited per output interval so that a
   // single noisy interval cannot swing it (docs/flow-states.md, "contact stiffness").
   if (max_overlap <= 0.0) return;
-  const double factor = std::clamp(max_overlap / scene_.contact.overlap_target, 0.7, 1.5);
-  model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, config::kAdaptiveKnMin, config::kAdaptiveKnMax));
+  const double factor = std::clamp(max_overlap / contact_.overlap_target, 0.7, 1.5);
+  model_.set_normal_stiffness(std::clamp(model_.contact.kn * factor, kAdaptiveKnMin, kAdaptiveKnMax));
 }
 
 void Run::adapt_stiffness_between_rows() {
@@ -339,8 +341,8 @@ void Run::adapt_stiffness_between_rows() {
   // and its kn would stay where a faster phase left it: too stiff, so the tangential and
   // normal contact modes hold dt far below what the physics needs (docs/flow-states.md,
   // "Contact stiffness"). Every rank holds the same reduced overlap and step count.
-  if (scene_.contact.stiffness != config::ContactStiffness::adaptive) return;
-  if (clocks_.since_adaptation.steps < scene_.contact.adapt_steps) return;
+  if (contact_.stiffness != ContactStiffness::adaptive) return;
+  if (clocks_.since_adaptation.steps < contact_.adapt_steps) return;
   adapt_stiffness(clocks_.since_adaptation.max_overlap);
   clocks_.since_adaptation = AdaptationWindow{};
 }

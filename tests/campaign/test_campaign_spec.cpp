@@ -96,9 +96,9 @@ friction = 0.5
   const auto scenes = validate_points(spec, points);
   ASSERT_EQ(scenes.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(scenes[i].shear.strain, 2.0);      // fixed
-    EXPECT_EQ(scenes[i].contact.friction, 0.5);  // fixed, sub-table form
-    EXPECT_EQ(scenes[i].particles.count, 100);   // base scene
+    EXPECT_EQ(scenes[i].shear.strain, 2.0);                     // fixed
+    EXPECT_EQ(scenes[i].declared.at("contact.friction"), 0.5);  // fixed, sub-table form
+    EXPECT_EQ(scenes[i].particles.count, 100);                  // base scene
     EXPECT_EQ(scenes[i].particles.volume_fraction, *spec.axes[0].values[i].number);
   }
 }

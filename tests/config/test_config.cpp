@@ -62,13 +62,16 @@ TEST(SceneDefaults, EveryKeyHasTheSpecifiedDefault) {
   EXPECT_DOUBLE_EQ(s.particles.small_volume_share, 0.5);
   EXPECT_EQ(s.particles.seed, 1u);
   EXPECT_EQ(s.particles.configuration, "");
-  EXPECT_DOUBLE_EQ(s.contact.friction, 1.0);
-  EXPECT_EQ(s.contact.stiffness, ContactStiffness::adaptive);
-  EXPECT_DOUBLE_EQ(s.contact.kn, 1e4);
-  EXPECT_DOUBLE_EQ(s.contact.kn_per_stress, 1000.0);
-  EXPECT_DOUBLE_EQ(s.contact.kt_ratio, 0.5);
-  EXPECT_DOUBLE_EQ(s.contact.overlap_target, 0.03);
-  EXPECT_DOUBLE_EQ(s.contact.relaxation_time, 1e-3);
+  const simulation::ContactSettings contact = simulation::contact_settings(s);
+  EXPECT_DOUBLE_EQ(contact.friction, 1.0);
+  EXPECT_EQ(contact.stiffness, simulation::ContactStiffness::adaptive);
+  EXPECT_DOUBLE_EQ(contact.kn, 1e4);
+  EXPECT_DOUBLE_EQ(contact.kn_per_stress, 1000.0);
+  EXPECT_DOUBLE_EQ(contact.kt_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(contact.overlap_target, 0.03);
+  EXPECT_DOUBLE_EQ(contact.relaxation_time, 1e-3);
+  EXPECT_EQ(contact.adapt_steps, 1000);
+  EXPECT_EQ(s.declared.at("contact.stiffness"), 0.0);  // a choice is held as its index
   EXPECT_DOUBLE_EQ(s.declared.at("repulsion.debye_length"), 0.02);
   EXPECT_EQ(s.declared.at("repulsion.enabled"), 1.0);
   EXPECT_DOUBLE_EQ(s.declared.at("attraction.contact_force"), 0.0);
@@ -142,7 +145,7 @@ TEST(SceneOverrides, EachValueType) {
   EXPECT_TRUE(s.run.quiet);
   EXPECT_EQ(s.lubrication.model, LubricationModel::normal);
   EXPECT_EQ(s.integrator.method, IntegratorMethod::euler);
-  EXPECT_DOUBLE_EQ(s.contact.kt_ratio, 0.25);
+  EXPECT_DOUBLE_EQ(s.declared.at("contact.kt_ratio"), 0.25);
   EXPECT_EQ(s.solver.petsc_options, "-pc_type gamg -ksp_monitor");
   EXPECT_EQ(petsc_options(s), (std::vector<std::string>{"-pc_type", "gamg", "-ksp_monitor"}));
 }
@@ -179,13 +182,14 @@ Scene unusual_scene() {
   s.particles.small_volume_share = 1.0 / 3.0;
   s.particles.seed = 9007199254740993ull;  // above 2^53: must survive as an integer
   s.particles.configuration = normal_path(kFixtures / "tiny_configuration.dat");
-  s.contact.friction = 0.0;
-  s.contact.stiffness = ContactStiffness::stress;
-  s.contact.kn = 123456.789;
-  s.contact.kn_per_stress = 5000.0 / (6.0 * kPi);
-  s.contact.kt_ratio = 0.0;
-  s.contact.overlap_target = 0.2;
-  s.contact.relaxation_time = 2e-3;
+  s.declared.values["contact.friction"] = 0.0;
+  s.declared.values["contact.stiffness"] = 2.0;  // "stress"
+  s.declared.values["contact.kn"] = 123456.789;
+  s.declared.values["contact.kn_per_stress"] = 5000.0 / (6.0 * kPi);
+  s.declared.values["contact.kt_ratio"] = 0.0;
+  s.declared.values["contact.overlap_target"] = 0.2;
+  s.declared.values["contact.relaxation_time"] = 2e-3;
+  s.declared.values["contact.adapt_steps"] = 1000000000.0;
   s.declared.values["repulsion.debye_length"] = 1.0;
   s.declared.values["repulsion.enabled"] = 0.0;
   s.declared.values["attraction.contact_force"] = 0.91;
@@ -288,9 +292,9 @@ TEST(SceneStiffness, StressProportionalStiffnessOfTheLfdemCase) {
   // LF_DEM "kn = 5000s" at sigma = 5 sigma0: kn = 5000 * 5/(6 pi) F0/a (shared/data/README.md).
   const Scene s =
       parse("[contact]\nstiffness = \"stress\"\nkn_per_stress = 265.25823848649225\n[shear]\nstress = -5\n");
-  EXPECT_NEAR(initial_normal_stiffness(s), 5000.0 * 5.0 / (6.0 * kPi), 1e-9);
+  EXPECT_NEAR(simulation::initial_normal_stiffness(s), 5000.0 * 5.0 / (6.0 * kPi), 1e-9);
   const Scene fixed = parse("[contact]\nstiffness = \"fixed\"\nkn = 2000\n[shear]\nstress = 5\n");
-  EXPECT_DOUBLE_EQ(initial_normal_stiffness(fixed), 2000.0);
+  EXPECT_DOUBLE_EQ(simulation::initial_normal_stiffness(fixed), 2000.0);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -627,32 +631,45 @@ TEST(SceneDocs, DocumentedDefaultsAreAccepted) {
 
 // ------------------------------------------------------------------------------------------
 // A declared section (config::SceneSchema), as a force kind hands one over: parsed, checked
-// and written like config's own, placed after [contact].
+// and written like config's own, placed after [particles].
 // ------------------------------------------------------------------------------------------
 
 namespace {
 const SceneSchema kProbe{{"probe",
                           {{"strength", DeclaredKey::Type::real, 1.0, "(0, 2]", "a strength, in F0"},
-                           {"on", DeclaredKey::Type::boolean, 0.0, "", "whether it acts"}}}};
+                           {"on", DeclaredKey::Type::boolean, 0.0, "", "whether it acts"},
+                           {"level", DeclaredKey::Type::integer, 3.0, "[1, 10]", "a level"},
+                           {"mode", DeclaredKey::Type::choice, 1.0, "", "a mode", {"slow", "fast"}}}}};
 }  // namespace
 
 TEST(SceneSchema, DeclaredKeysHaveDefaultsOverridesAndTheUsualErrors) {
   const Scene d = scene_from_string(kStress, {}, ".", kProbe);
   EXPECT_EQ(d.declared.at("probe.strength"), 1.0);
   EXPECT_EQ(d.declared.at("probe.on"), 0.0);
-  const Scene s = scene_from_string("[probe]\nstrength = 2\n" + kStress, {"probe.on=true"}, ".", kProbe);
+  EXPECT_EQ(d.declared.at("probe.level"), 3.0);
+  EXPECT_EQ(d.declared.at("probe.mode"), 1.0);  // a choice: the index of "fast"
+  const Scene s = scene_from_string("[probe]\nstrength = 2\nmode = \"slow\"\n" + kStress,
+                                    {"probe.on=true", "probe.level=10"}, ".", kProbe);
   EXPECT_EQ(s.declared.at("probe.strength"), 2.0);
   EXPECT_EQ(s.declared.at("probe.on"), 1.0);
+  EXPECT_EQ(s.declared.at("probe.level"), 10.0);
+  EXPECT_EQ(s.declared.at("probe.mode"), 0.0);
   auto error = [](const std::string& text, const std::vector<std::string>& o) {
     return error_of([&] { scene_from_string(text + kStress, o, ".", kProbe); });
   };
   EXPECT_EQ(error("[probe]\nstrength = 3\n", {}), "scene: probe.strength: 3.0 is out of range; allowed: (0, 2]");
   EXPECT_EQ(error("", {"probe.on=1"}), "scene: probe.on: expected a boolean, got integer 1; allowed: true, false");
+  EXPECT_EQ(error("", {"probe.level=1.5"}), "scene: probe.level: expected an integer, got float 1.5; allowed: [1, 10]");
+  EXPECT_EQ(error("[probe]\nlevel = 11\n", {}), "scene: probe.level: 11 is out of range; allowed: [1, 10]");
+  EXPECT_EQ(error("", {"probe.mode=bogus"}),
+            "scene: probe.mode: \"bogus\" is not one of the choices; allowed: \"slow\", \"fast\"");
+  EXPECT_EQ(error("[probe]\nmode = 1\n", {}),
+            "scene: probe.mode: expected a string, got integer 1; allowed: \"slow\", \"fast\"");
   EXPECT_EQ(error("[probe]\nstrenght = 1\n", {}),
-            "scene: probe.strenght: unknown key (did you mean 'strength'?); allowed: strength, on");
+            "scene: probe.strenght: unknown key (did you mean 'strength'?); allowed: strength, on, level, mode");
   EXPECT_EQ(error("[prob]\n", {})
                 .rfind("scene: prob: unknown section (did you mean 'probe'?); allowed: particles, "
-                       "contact, probe, lubrication, ",
+                       "probe, lubrication, ",
                        0),
             0u);
   // Without the schema the section is unknown; the round trip keeps the values.
@@ -662,11 +679,26 @@ TEST(SceneSchema, DeclaredKeysHaveDefaultsOverridesAndTheUsualErrors) {
             0u);
   EXPECT_TRUE(scene_from_string(to_toml(s), {}, ".", kProbe) == s) << to_toml(s);
   EXPECT_EQ(to_json(s).at("probe").at("on"), true);
+  EXPECT_EQ(to_json(s).at("probe").at("mode"), "slow");
+  EXPECT_TRUE(to_json(s).at("probe").at("level").is_number_integer());
+  EXPECT_EQ(to_json(s).at("probe").at("level"), 10);
+  EXPECT_NE(to_toml(s).find("[probe]\nstrength = 2.0\non = true\nlevel = 10\nmode = \"slow\"\n"), std::string::npos)
+      << to_toml(s);
   const auto keys = scene_keys(kProbe);
-  EXPECT_EQ(keys.size(), scene_keys({}).size() + 2);
-  EXPECT_THROW(scene_from_string("", {}, ".", {{"contact", {}}}), std::logic_error);  // config's own
+  EXPECT_EQ(keys.size(), scene_keys({}).size() + 4);
+  EXPECT_EQ(keys[6].key, "strength");  // right after the 6 keys of [particles]
+  EXPECT_EQ(keys[8].type, "integer");
+  EXPECT_EQ(keys[8].default_value, "3");
+  EXPECT_EQ(keys[9].type, "string");
+  EXPECT_EQ(keys[9].default_value, "\"fast\"");
+  EXPECT_EQ(keys[9].allowed, "\"slow\", \"fast\"");
+  EXPECT_THROW(scene_from_string("", {}, ".", {{"lubrication", {}}}), std::logic_error);  // config's own
   EXPECT_THROW(scene_from_string("", {}, ".", {{"p", {{"x", DeclaredKey::Type::real, 5.0, "(0, 2]", ""}}}}),
                std::logic_error);  // default outside its range
+  EXPECT_THROW(scene_from_string("", {}, ".", {{"p", {{"x", DeclaredKey::Type::integer, 2.5, "[1, 10]", ""}}}}),
+               std::logic_error);  // an integer's default that is not an integer
+  EXPECT_THROW(scene_from_string("", {}, ".", {{"p", {{"x", DeclaredKey::Type::choice, 2.0, "", "", {"a", "b"}}}}}),
+               std::logic_error);  // a choice's default index beyond its names
 }
 
 // ------------------------------------------------------------------------------------------
@@ -691,11 +723,11 @@ TEST(SceneExamples, LfdemCheckMatchesTheReferenceCase) {
   EXPECT_EQ(s.particles.count, 200);
   EXPECT_DOUBLE_EQ(s.particles.volume_fraction, 0.45);
   EXPECT_DOUBLE_EQ(s.shear.stress.value(), 5.0);
-  EXPECT_EQ(s.contact.stiffness, ContactStiffness::stress);
-  EXPECT_NEAR(initial_normal_stiffness(s), 5000.0 * 5.0 / (6.0 * kPi), 1e-9);
-  EXPECT_DOUBLE_EQ(s.contact.kt_ratio, 0.5);
-  EXPECT_DOUBLE_EQ(s.contact.friction, 1.0);
-  EXPECT_DOUBLE_EQ(s.contact.relaxation_time, 2e-3);
+  EXPECT_EQ(simulation::contact_settings(s).stiffness, simulation::ContactStiffness::stress);
+  EXPECT_NEAR(simulation::initial_normal_stiffness(s), 5000.0 * 5.0 / (6.0 * kPi), 1e-9);
+  EXPECT_DOUBLE_EQ(simulation::contact_settings(s).kt_ratio, 0.5);
+  EXPECT_DOUBLE_EQ(simulation::contact_settings(s).friction, 1.0);
+  EXPECT_DOUBLE_EQ(simulation::contact_settings(s).relaxation_time, 2e-3);
   EXPECT_DOUBLE_EQ(s.lubrication.drag, 1e-8);
   EXPECT_DOUBLE_EQ(s.lubrication.regularisation, 1e-3);
   EXPECT_DOUBLE_EQ(s.lubrication.max_gap, 0.5);

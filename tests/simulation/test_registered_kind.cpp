@@ -200,7 +200,42 @@ TEST(RegisteredKind, TheStandardKindsTakeTheirOwnSceneSections) {
     EXPECT_FALSE(d.has_attraction());
     EXPECT_EQ(d.attraction.smoothing, 0.1);
     EXPECT_EQ(d.attraction.cutoff, 1.0);
+    EXPECT_EQ(d.contact.mu, 1.0);
+    EXPECT_EQ(d.kt_ratio, 0.5);
+    EXPECT_EQ(d.contact.relaxation_time_n, 1e-3);
+    EXPECT_EQ(d.contact.kn, 1e4);
+    EXPECT_EQ(d.contact.kt, 5e3);
+    const simulation::ContactSettings c = simulation::contact_settings(scene);
+    EXPECT_EQ(c.stiffness, simulation::ContactStiffness::adaptive);
+    EXPECT_EQ(c.overlap_target, 0.03);
+    EXPECT_EQ(c.adapt_steps, 1000);
   }
+}
+
+TEST(RegisteredKind, TheContactKindTakesItsSectionAndTheStiffnessControlReadsIt) {
+  // [contact] is the contact kind's declared section (src/pairs/kinds.cpp): configure() sets
+  // the kernel's values, simulation::contact_settings the stiffness control's.
+  const config::Scene s =
+      simulation::load_scene(kDefaultScene,
+                             {"contact.friction=0.4", "contact.kt_ratio=0.25", "contact.relaxation_time=2e-3",
+                              "contact.stiffness=stress", "contact.kn_per_stress=600", "contact.overlap_target=0.05",
+                              "contact.adapt_steps=77", "shear.stress=-2"});
+  const pairs::InteractionModel m = simulation::model_from_scene(s);
+  EXPECT_EQ(m.contact.mu, 0.4);
+  EXPECT_EQ(m.kt_ratio, 0.25);
+  EXPECT_EQ(m.contact.relaxation_time_n, 2e-3);
+  EXPECT_EQ(m.contact.kn, 1200.0);  // kn_per_stress * |shear.stress|
+  EXPECT_EQ(m.contact.kt, 300.0);   // kt_ratio * kn
+  EXPECT_EQ(m.contact.delta, s.lubrication.regularisation);
+  const simulation::ContactSettings c = simulation::contact_settings(s);
+  EXPECT_EQ(c.stiffness, simulation::ContactStiffness::stress);
+  EXPECT_EQ(c.kn_per_stress, 600.0);
+  EXPECT_EQ(c.overlap_target, 0.05);
+  EXPECT_EQ(c.adapt_steps, 77);
+  EXPECT_EQ(simulation::initial_normal_stiffness(s), 1200.0);
+  const config::Scene fixed = simulation::load_scene(kDefaultScene, {"contact.stiffness=fixed", "contact.kn=3000"});
+  EXPECT_EQ(simulation::contact_settings(fixed).stiffness, simulation::ContactStiffness::fixed);
+  EXPECT_EQ(simulation::model_from_scene(fixed).contact.kn, 3000.0);
 }
 
 TEST(RegisteredKind, AppearsInTheRheologySummaryAndSnapshotsByName) {

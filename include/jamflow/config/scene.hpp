@@ -7,6 +7,7 @@
 // amplitude), stresses in sigma0 = F0/(6 pi a^2), times in 6 pi eta0 a^2/F0, strain
 // dimensionless, spring constants in F0/a.
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -21,15 +22,6 @@
 
 namespace jamflow::config {
 
-/// How the contact spring constant kn is chosen (docs/method.md section 3.5).
-enum class ContactStiffness {
-  adaptive,  ///< start at kn, adapt so that the largest overlap stays near overlap_target
-  fixed,     ///< kn as given
-  stress     ///< kn = kn_per_stress * |shear.stress| (LF_DEM's "kn = ...s"); stress control only
-};
-/// Range of an adapted kn, in F0/a (docs/flow-states.md, "Contact stiffness").
-inline constexpr double kAdaptiveKnMin = 10.0;
-inline constexpr double kAdaptiveKnMax = 1e8;
 enum class LubricationModel { tangential, normal, none };
 /// Which rotational stresslet resistance enters the stress (docs/method.md section 8.1).
 enum class RotationalStresslet { jeffrey, lfdem };
@@ -39,7 +31,6 @@ enum class Preconditioner { pbjacobi, icc };
 /// What the rank partition balances: owned particles (deterministic) or measured speed.
 enum class Balance { particles, time };
 
-std::string to_string(ContactStiffness v);
 std::string to_string(LubricationModel v);
 std::string to_string(RotationalStresslet v);
 std::string to_string(ShearControl v);
@@ -49,19 +40,28 @@ std::string to_string(Balance v);
 
 /// One key of a section declared outside config (docs/interactions.md, "Scene parameters"):
 /// the force kinds' parameters, which simulation hands to the parser (config knows no kinds).
+/// Scene::declared holds every value as a double: a boolean as 0 or 1, an integer exactly, a
+/// choice as the index of its name in `choices`.
 struct DeclaredKey {
-  enum class Type { real, boolean };
+  enum class Type { real, boolean, integer, choice };
   std::string key;
   Type type = Type::real;
-  double default_value = 0.0;  ///< a boolean as 0 or 1
-  std::string allowed;         ///< a range as detail::Range reads it ("(0, 1]"); unused for a boolean
-  std::string meaning;         ///< the docs/scene-keys.md "meaning (with unit)" text, one line
+  double default_value = 0.0;  ///< a boolean as 0 or 1; a choice as its index in `choices`
+  /// A real's or an integer's range as detail::Range reads it ("(0, 1]"; an integer's bounds
+  /// within +-2^53); unused for a boolean or a choice.
+  std::string allowed;
+  std::string meaning;                 ///< the docs/scene-keys.md "meaning (with unit)" text, one line
+  std::vector<std::string> choices{};  ///< the names a choice allows, in index order
 };
+struct Scene;
 struct DeclaredSection {
   std::string name;
   std::vector<DeclaredKey> keys;
+  /// A check across sections (e.g. a value that needs another section's setting), run with
+  /// config's own cross-key checks once every key is read; it throws SceneError. Optional.
+  std::function<void(const Scene&)> check{};
 };
-/// The declared sections of a parse, placed after [contact] in their order (scene_keys(),
+/// The declared sections of a parse, placed after [particles] in their order (scene_keys(),
 /// to_toml, error messages). Empty: the sections of config alone.
 using SceneSchema = std::vector<DeclaredSection>;
 
@@ -76,19 +76,6 @@ struct Scene {
     std::uint64_t seed = 1;           ///< random seed for generated configurations
     std::string configuration;        ///< "" = generate; otherwise an absolute, normalised path
     auto tie() const { return std::tie(count, volume_fraction, size_ratio, small_volume_share, seed, configuration); }
-  };
-  struct Contact {
-    double friction = 1.0;  ///< mu
-    ContactStiffness stiffness = ContactStiffness::adaptive;
-    double kn = 1e4;                ///< F0/a: fixed value, or the starting value (adaptive)
-    double kn_per_stress = 1000.0;  ///< (F0/a)/sigma0, used when stiffness = stress
-    double kt_ratio = 0.5;          ///< kt/kn
-    double overlap_target = 0.03;   ///< a, target largest overlap (adaptive)
-    double relaxation_time = 1e-3;  ///< tau_n, normal dashpot time
-    int adapt_steps = 1000;         ///< adaptive: also adapt after this many steps without a row
-    auto tie() const {
-      return std::tie(friction, stiffness, kn, kn_per_stress, kt_ratio, overlap_target, relaxation_time, adapt_steps);
-    }
   };
   struct Lubrication {
     LubricationModel model = LubricationModel::tangential;
@@ -189,7 +176,6 @@ struct Scene {
   };
 
   Particles particles;
-  Contact contact;
   Declared declared;
   Lubrication lubrication;
   Shear shear;
@@ -203,8 +189,8 @@ struct Scene {
   Solver solver;
 
   auto tie() const {
-    return std::tie(particles, contact, declared, lubrication, shear, integrator, neighbour, decomposition, output,
-                    statistics, state, run, solver);
+    return std::tie(particles, declared, lubrication, shear, integrator, neighbour, decomposition, output, statistics,
+                    state, run, solver);
   }
 };
 
@@ -213,7 +199,6 @@ struct Scene {
   inline bool operator==(const T& a, const T& b) { return a.tie() == b.tie(); } \
   inline bool operator!=(const T& a, const T& b) { return !(a == b); }
 JAMFLOW_CONFIG_EQ(Scene::Particles)
-JAMFLOW_CONFIG_EQ(Scene::Contact)
 JAMFLOW_CONFIG_EQ(Scene::Declared)
 JAMFLOW_CONFIG_EQ(Scene::Lubrication)
 JAMFLOW_CONFIG_EQ(Scene::Shear)
@@ -260,10 +245,6 @@ nlohmann::json to_json(const Scene& scene);
 
 /// solver.petsc_options split at whitespace (no quoting).
 std::vector<std::string> petsc_options(const Scene& scene);
-
-/// The normal spring constant at the start of a run, in F0/a: contact.kn, or
-/// contact.kn_per_stress * |shear.stress| when contact.stiffness = stress.
-double initial_normal_stiffness(const Scene& scene);
 
 /// One documented key, as the parser knows it (type, default and allowed range as text;
 /// docs/scene-keys.md holds the same four columns).

@@ -27,14 +27,22 @@ namespace jamflow::pairs {
 /// One scene parameter of a force kind, in the kind's section [<name>] of the scene
 /// (docs/interactions.md, "Scene parameters"): what the parser checks and docs/scene-keys.md
 /// shows. simulation::scene_schema hands these to config; pairs does not see the scene.
+///
+/// Every value is held as a double (InteractionModel::parameters, config's Scene::declared):
+/// a boolean as 0 or 1, an integer exactly (its range lies within +-2^53), a choice as the
+/// index of the chosen name in `choices` (0, 1, ...). One representation keeps the scene's
+/// values and the model's parameters one plain map; the names stay with the declaration.
 struct KindParameter {
-  enum class Type { real, boolean };
+  enum class Type { real, boolean, integer, choice };
   std::string key;
   Type type = Type::real;
-  double default_value = 0.0;  ///< a boolean as 0 or 1
-  std::string allowed;         ///< range of a real: "[a, b]", "(a, b]", "> a", ... (docs/scene-keys.md, "Rules")
-  std::string doc;             ///< one line: what it is
-  std::string unit;            ///< "a", "F0", "units of abar"; empty for a pure number or a boolean
+  double default_value = 0.0;  ///< a boolean as 0 or 1; a choice as its index in `choices`
+  /// Range of a real or an integer: "[a, b]", "(a, b]", "> a", ... (docs/scene-keys.md,
+  /// "Rules"); unused for a boolean or a choice.
+  std::string allowed;
+  std::string doc;                     ///< one line: what it is
+  std::string unit;                    ///< "a", "F0", "units of abar"; empty for a pure number, a boolean or a choice
+  std::vector<std::string> choices{};  ///< the names a choice allows, in index order
   /// The docs/scene-keys.md "meaning (with unit)" text: "<doc>, in <unit>".
   std::string meaning() const { return unit.empty() ? doc : doc + ", in " + unit; }
 };
