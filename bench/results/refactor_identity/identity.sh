@@ -7,7 +7,7 @@
 #   default_np2  the same under mpiexec -np 2
 #   cohesive_np1 scenes/cohesive.toml --set shear.strain=0.02 --set output.data_interval=0.002
 #   cohesive_np2 the same under mpiexec -np 2
-# then cmp of rheology.csv, summary.json without wall_seconds and version, and timings.json's
+# then cmp of rheology.csv, summary.json without wall_seconds(_total) and version, and timings.json's
 # keys and counts (all but the clock readings: seconds, and the busy/local imbalance). Then
 # `--help` of every subcommand, bad inputs and a wall limit: stdout, stderr and exit code.
 # Prints one line per check; exit 1 if any differs. MPIEXEC (default mpiexec) launches the
@@ -57,8 +57,8 @@ def shape(v):  # the key tree of timings.json, with every number that is not a c
     if isinstance(v, list):
         return [shape(x) for x in v]
     return v
-def no_clock(s):
-    return {k: v for k, v in s.items() if k not in ("wall_seconds", "version")}
+def no_clock(s):  # wall_seconds and (from 854db93) wall_seconds_total are clock readings
+    return {k: v for k, v in s.items() if not k.startswith("wall_seconds") and k != "version"}
 ref, new = sys.argv[1], sys.argv[2]
 ok = True
 for f, key in (("summary.json", no_clock), ("timings.json", shape)):
