@@ -4,6 +4,8 @@ paper's figures and verdicts from the collected table.
 
   tools/reproduction.py run      [--jamflow J] [--parts r1_phi056 r2_phi060 ...]
   tools/reproduction.py harvest  [--jamflow J]
+  tools/reproduction.py park                      # end of a session: unfinished points' checkpoints
+  tools/reproduction.py restore                   # committed state -> runs/ (run does it first)
   tools/reproduction.py figures  [--table docs/reproduction/flow_curves.csv] [--out docs/reproduction/figures]
                                  [--boundaries docs/reproduction]
                                  [--jamflow J] [--campaigns DIR]
@@ -16,10 +18,17 @@ paper's figures and verdicts from the collected table.
 starts, `run` restores the committed state into runs/reproduction/ (`restore`), so that a fresh clone
 or a new machine continues the campaign instead of starting it again.
 
+`park` keeps what an unfinished point needs to continue (its checkpoint.h5 and rheology.csv, gzipped,
+and its scene.toml) in docs/reproduction/parked/<part>/<point>/, for every run folder with a
+checkpoint and no summary: run it at the end of a session, after stopping the runner, and commit the
+folder, so that the next session continues those points from their last checkpoint instead of from
+their start. harvest removes the parked copy of a point once it has finished.
+
 `restore` writes, for every committed point docs/reproduction/points/<part>/<point>/ whose run folder
 has neither summary.json nor checkpoint.h5, the point's summary.json and timings.json (the runner then
 counts it finished) and, where one was kept, its final configuration (the next point of its chain
-continues from it).
+continues from it), and for every parked point whose run folder has neither, its parked files (the
+runner then restarts it from its checkpoint).
 
 `harvest` copies every finished point's summary.json and timings.json from
 runs/reproduction/<part>/<point>/ to docs/reproduction/points/<part>/<point>/ (small files,
@@ -104,6 +113,67 @@ def incomplete_chains(part, finished_names):
     return chains - done
 
 
+PARKED = ("checkpoint.h5", "rheology.csv", "scene.toml")  # what `jamflow run --restart DIR` reads
+
+
+def parked_root():
+    return os.path.join(DOCS, "parked")
+
+
+def copy_atomically(source, dest, compress=False, decompress=False):
+    opener = gzip.open if decompress else open
+    with opener(source, "rb") as src:
+        out = gzip.GzipFile(dest + ".tmp", "wb", mtime=0) if compress else open(dest + ".tmp", "wb")
+        with out:
+            shutil.copyfileobj(src, out)
+    os.replace(dest + ".tmp", dest)
+
+
+def park(args=None):
+    parked = 0
+    for checkpoint in sorted(glob.glob(os.path.join(RUNS, "*", "*", "checkpoint.h5"))):
+        point = os.path.dirname(checkpoint)
+        if os.path.exists(os.path.join(point, "summary.json")):
+            continue
+        part, name = os.path.basename(os.path.dirname(point)), os.path.basename(point)
+        dest = os.path.join(parked_root(), part, name)
+        os.makedirs(dest, exist_ok=True)
+        for f in PARKED:
+            if os.path.exists(os.path.join(point, f)):
+                gz = f != "scene.toml"
+                copy_atomically(os.path.join(point, f), os.path.join(dest, f + (".gz" if gz else "")), compress=gz)
+        parked += 1
+    print(f"park: {parked} unfinished points with a checkpoint -> {relative(parked_root())}")
+    return 0
+
+
+def unpark():
+    """Parked points into runs/ where their run folder has neither a summary nor a checkpoint."""
+    unparked = 0
+    for dest in sorted(glob.glob(os.path.join(parked_root(), "*", "*"))):
+        point = os.path.join(RUNS, os.path.basename(os.path.dirname(dest)), os.path.basename(dest))
+        if not os.path.exists(os.path.join(dest, "checkpoint.h5.gz")):
+            continue
+        if os.path.exists(os.path.join(point, "summary.json")) or os.path.exists(os.path.join(point, "checkpoint.h5")):
+            continue
+        os.makedirs(point, exist_ok=True)
+        # checkpoint.h5 last: it is what makes the runner restart the point.
+        for f in ("scene.toml", "rheology.csv", "checkpoint.h5"):
+            gz = f != "scene.toml"
+            source = os.path.join(dest, f + (".gz" if gz else ""))
+            if os.path.exists(source):
+                copy_atomically(source, os.path.join(point, f), decompress=gz)
+        unparked += 1
+    return unparked
+
+
+def drop_finished_parked():
+    for dest in glob.glob(os.path.join(parked_root(), "*", "*")):
+        part, name = os.path.basename(os.path.dirname(dest)), os.path.basename(dest)
+        if os.path.exists(os.path.join(DOCS, "points", part, name, "summary.json")):
+            shutil.rmtree(dest)
+
+
 def restore(args=None):
     restored = configs = 0
     for dest in sorted(glob.glob(os.path.join(DOCS, "points", "*", "*"))):
@@ -125,7 +195,9 @@ def restore(args=None):
                 shutil.copyfile(os.path.join(dest, f), os.path.join(point, f + ".tmp"))
                 os.replace(os.path.join(point, f + ".tmp"), os.path.join(point, f))
         restored += 1
-    print(f"restore: {restored} committed points into {relative(RUNS)} ({configs} with their final configuration)")
+    unparked = unpark()
+    print(f"restore: {restored} committed points into {relative(RUNS)} ({configs} with their final configuration), "
+          f"{unparked} parked points to continue from their checkpoints")
     return 0
 
 
@@ -274,6 +346,7 @@ def harvest(args):
         w.writerows(out_rows)
     os.replace(tmp, os.path.join(DOCS, "flow_curves.csv"))
     kept = keep_configurations()
+    drop_finished_parked()
     print(f"harvest: {len(out_rows)} points -> docs/reproduction/flow_curves.csv; "
           f"{kept} final configurations kept for incomplete chains")
     return 0
@@ -379,6 +452,7 @@ def main():
     r.add_argument("--jamflow", default=default_jamflow())
     r.add_argument("--parts", nargs="+", default=PARTS, choices=PARTS)
     sub.add_parser("restore", help="committed points -> runs/reproduction (run does it first)")
+    sub.add_parser("park", help="unfinished points' checkpoints -> docs/reproduction/parked (end of a session)")
     h = sub.add_parser("harvest")
     h.add_argument("--jamflow", default=default_jamflow())
     table = os.path.join(DOCS, "flow_curves.csv")
@@ -396,7 +470,7 @@ def main():
         p.add_argument("--jamflow", default=default_jamflow(), help="jamflow binary (fit, diagram, force-profile)")
         p.add_argument("--campaigns", default=campaigns, help="campaign files (what each part will supply)")
     args = ap.parse_args()
-    return {"run": run, "restore": restore, "harvest": harvest, "figures": figures, "verdicts": verdicts}[args.cmd](args)
+    return {"run": run, "restore": restore, "park": park, "harvest": harvest, "figures": figures, "verdicts": verdicts}[args.cmd](args)
 
 
 if __name__ == "__main__":

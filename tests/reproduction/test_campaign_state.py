@@ -7,7 +7,9 @@ A hand-made tree: one campaign part with the stress axis [1, 10, 100] and two ch
 - restore into an empty runs/ gives every committed point its summary.json and timings.json, and the
   points of a their final configuration byte for byte (the runner's continuation source);
 - restore leaves a run folder that has its own summary.json or checkpoint.h5 alone;
-- a chain that completes loses its kept configurations at the next harvest step.
+- a chain that completes loses its kept configurations at the next harvest step;
+- park keeps an unfinished point's checkpoint.h5, rheology.csv and scene.toml, restore brings them
+  back byte for byte (checkpoint last), and the parked copy goes once the point has finished.
 usage: test_campaign_state.py REPO_ROOT SCRATCH
 """
 import json
@@ -91,6 +93,33 @@ rp.keep_configurations()
 left = [n for n in finished + ["a_stress100"]
         if os.path.exists(os.path.join(rp.DOCS, "points", "rX", n, rp.KEPT_CONFIG))]
 check(left == [], f"no configuration kept once every chain is complete (left: {left})")
+
+# An unfinished point (checkpoint, no summary) is parked at the end of a session ...
+running = os.path.join(rp.RUNS, "rX", "c_stress1")
+os.makedirs(running)
+files = {"checkpoint.h5": b"\x89HDF\r\n\x1a\n" + bytes(range(256)) * 40, "rheology.csv": b"strain,time\n0.01,0.1\n",
+         "scene.toml": b"[shear]\nstress = 1.0\n"}
+for f, data in files.items():
+    with open(os.path.join(running, f), "wb") as out:
+        out.write(data)
+rp.park()
+parked = os.path.join(rp.DOCS, "parked", "rX", "c_stress1")
+check(sorted(os.listdir(parked)) == ["checkpoint.h5.gz", "rheology.csv.gz", "scene.toml"],
+      f"parked files: {sorted(os.listdir(parked)) if os.path.isdir(parked) else 'none'}")
+check(not os.path.exists(os.path.join(rp.DOCS, "parked", "rX", "a_stress1")), "a finished point is not parked")
+# ... and continues on the next machine from its checkpoint.
+shutil.rmtree(os.path.join(root, "runs"))
+rp.restore()
+for f, data in files.items():
+    path = os.path.join(rp.RUNS, "rX", "c_stress1", f)
+    check(os.path.exists(path) and open(path, "rb").read() == data, f"parked {f} restored byte for byte")
+check(not os.path.exists(os.path.join(rp.RUNS, "rX", "c_stress1", "summary.json")), "the parked point is not finished")
+# Once it has finished and been harvested, the parked copy goes.
+os.makedirs(os.path.join(rp.DOCS, "points", "rX", "c_stress1"))
+with open(os.path.join(rp.DOCS, "points", "rX", "c_stress1", "summary.json"), "w") as f:
+    json.dump({"point": "c_stress1"}, f)
+rp.drop_finished_parked()
+check(not os.path.exists(parked), "the parked copy of a finished point is removed")
 
 print(f"{len(failures)} failures")
 sys.exit(1 if failures else 0)
