@@ -129,6 +129,11 @@ def copy_atomically(source, dest, compress=False, decompress=False):
     os.replace(dest + ".tmp", dest)
 
 
+def has_own_state(point):
+    """Whether a run folder holds a result or a checkpoint of its own (restore never writes over it)."""
+    return os.path.exists(os.path.join(point, "summary.json")) or os.path.exists(os.path.join(point, "checkpoint.h5"))
+
+
 def park(args=None):
     parked = 0
     for checkpoint in sorted(glob.glob(os.path.join(RUNS, "*", "*", "checkpoint.h5"))):
@@ -154,7 +159,7 @@ def unpark():
         point = os.path.join(RUNS, os.path.basename(os.path.dirname(dest)), os.path.basename(dest))
         if not os.path.exists(os.path.join(dest, "checkpoint.h5.gz")):
             continue
-        if os.path.exists(os.path.join(point, "summary.json")) or os.path.exists(os.path.join(point, "checkpoint.h5")):
+        if has_own_state(point):
             continue
         os.makedirs(point, exist_ok=True)
         # checkpoint.h5 last: it is what makes the runner restart the point.
@@ -180,20 +185,17 @@ def restore(args=None):
         if not os.path.isfile(os.path.join(dest, "summary.json")):
             continue
         point = os.path.join(RUNS, os.path.basename(os.path.dirname(dest)), os.path.basename(dest))
-        if os.path.exists(os.path.join(point, "summary.json")) or os.path.exists(os.path.join(point, "checkpoint.h5")):
+        if has_own_state(point):
             continue
         os.makedirs(point, exist_ok=True)
         kept = os.path.join(dest, KEPT_CONFIG)
         if os.path.exists(kept):
-            with gzip.open(kept, "rb") as src, open(os.path.join(point, CONFIG + ".tmp"), "wb") as out:
-                shutil.copyfileobj(src, out)
-            os.replace(os.path.join(point, CONFIG + ".tmp"), os.path.join(point, CONFIG))
+            copy_atomically(kept, os.path.join(point, CONFIG), decompress=True)
             configs += 1
         # summary.json last: it is what marks the point finished for the runner.
         for f in ("timings.json", "summary.json"):
             if os.path.exists(os.path.join(dest, f)):
-                shutil.copyfile(os.path.join(dest, f), os.path.join(point, f + ".tmp"))
-                os.replace(os.path.join(point, f + ".tmp"), os.path.join(point, f))
+                copy_atomically(os.path.join(dest, f), os.path.join(point, f))
         restored += 1
     unparked = unpark()
     print(f"restore: {restored} committed points into {relative(RUNS)} ({configs} with their final configuration), "
@@ -219,9 +221,7 @@ def keep_configurations():
                     os.remove(dest)
                 continue
             if os.path.exists(source) and not os.path.exists(dest):
-                with open(source, "rb") as src, gzip.GzipFile(dest + ".tmp", "wb", mtime=0) as out:
-                    shutil.copyfileobj(src, out)
-                os.replace(dest + ".tmp", dest)
+                copy_atomically(source, dest, compress=True)
             kept += os.path.exists(dest)
     return kept
 
