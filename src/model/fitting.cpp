@@ -87,6 +87,20 @@ bool eta_errors_usable(const std::vector<FlowPoint>& rows) {
                      [](const FlowPoint& p) { return std::isfinite(p.eta_r_err) && p.eta_r_err > 0.0; });
 }
 
+// A row below a curve's viscosity minimum is on the repulsive (shear-thinning) branch when its
+// eta_r lies more than 3 combined standard errors above the minimum; within them it is plateau
+// (docs/model.md, section 2, "Frictional procedures", step 1).
+bool on_repulsive_branch(const FlowPoint& row, const FlowPoint& minimum) {
+  const double err = std::hypot(row.eta_r_err, minimum.eta_r_err);
+  return row.eta_r - minimum.eta_r > 3.0 * (std::isfinite(err) ? err : 0.0);
+}
+
+// eta_r^-1/2 and its standard error err(eta)/(2 eta^3/2): the scale in which both limits are
+// straight lines and the model stays finite at and beyond phi_m (docs/model.md, section 2).
+std::pair<double, double> inverse_sqrt_viscosity(const FlowPoint& p) {
+  return {1.0 / std::sqrt(p.eta_r), 0.5 * p.eta_r_err / std::pow(p.eta_r, 1.5)};
+}
+
 // Standard error of g(c0, c1) by the delta method, gradient (g0, g1), covariance of (c0, c1).
 double delta_stderr(double g0, double g1, double cov00, double cov01, double cov11) {
   return std::sqrt(g0 * g0 * cov00 + 2.0 * g0 * g1 * cov01 + g1 * g1 * cov11);
@@ -120,13 +134,18 @@ NllsResult fit_alpha_and_f(const std::vector<FlowPoint>& rows, double phi_J0, do
   problem.start = start;
   problem.names = {"alpha_0", "alpha_mu", "ln_sigma_star", "ln_beta"};
   problem.names.resize(start.size());
+  // Residuals of eta_r^-1/2 = (phi_m - phi) / sqrt(alpha_m) (PRL Eq. 3a): smooth through phi = phi_m,
+  // where eta_r itself diverges, so a row near jamming cannot stall the fit (docs/model.md, section 2).
   problem.residuals = [&](const std::vector<double>& p, std::vector<double>& r) {
     const FrictionFraction f{form, std::exp(p[2]), stretched ? std::exp(p[3]) : 1.0};
     const FrictionalModel model{phi_J0, phi_Jmu, p[0], p[1], f};
     const bool valid = p[0] > 0.0 && p[1] > 0.0;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      const double eta = valid ? model.viscosity(rows[i].phi, scaled_stress(rows[i].stress, rows[i].F_A)) : 1e100;
-      r[i] = (eta - rows[i].eta_r) / (weighted ? rows[i].eta_r_err : 1.0);
+      const double sigma_hat = scaled_stress(rows[i].stress, rows[i].F_A);
+      const double model_inv_sqrt =
+          valid ? (model.phi_m(sigma_hat) - rows[i].phi) / std::sqrt(model.alpha_m(sigma_hat)) : 1e100;
+      const auto [inv_sqrt, sd] = inverse_sqrt_viscosity(rows[i]);
+      r[i] = (model_inv_sqrt - inv_sqrt) / (weighted ? sd : 1.0);
     }
   };
   const NllsResult result = solve_nlls(problem);
@@ -340,9 +359,17 @@ JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points,
     for (const FlowPoint& p : curve.points) {
       if (usable(p)) flowing.push_back(p);
     }
-    if (flowing.size() < 2) continue;  // one row cannot tell which limit it is near
-    limits.frictionless.push_back(flowing.front());
+    if (flowing.size() < 2) continue;  // one row cannot tell which limit or branch it is on
+    // The low-stress plateau is the viscosity minimum: below it the repulsion thins the suspension
+    // (docs/model.md: "the repulsive branch"), above it friction thickens it.
+    const auto plateau = std::min_element(flowing.begin(), flowing.end(),
+                                          [](const FlowPoint& a, const FlowPoint& b) { return a.eta_r < b.eta_r; });
+    limits.frictionless.push_back(*plateau);
+    for (auto p = flowing.begin(); p != flowing.end(); ++p) {
+      if (p >= plateau || !on_repulsive_branch(*p, *plateau)) limits.branch.push_back(*p);
+    }
     const FlowPoint& top = flowing.back();
+    if (&top == &*plateau) continue;  // the curve never leaves the plateau
     const bool jams_above = std::any_of(curve.points.begin(), curve.points.end(), [&](const FlowPoint& p) {
       return p.state == kStateShearJammed && p.stress > top.stress;
     });
@@ -356,9 +383,9 @@ JammingLimitFit fit_jamming_limit(const std::vector<FlowPoint>& rows, const std:
   // (docs/model.md, section 2, "Frictional procedures"); err(eta^-1/2) = err(eta)/(2 eta^3/2).
   std::vector<double> x, y, w;
   for (const FlowPoint& p : rows) {
+    const auto [inv_sqrt, sd] = inverse_sqrt_viscosity(p);
     x.push_back(p.phi);
-    y.push_back(1.0 / std::sqrt(p.eta_r));
-    const double sd = 0.5 * p.eta_r_err / std::pow(p.eta_r, 1.5);
+    y.push_back(inv_sqrt);
     w.push_back(1.0 / (sd * sd));
   }
   if (count_distinct(x) < 2) {
@@ -398,8 +425,9 @@ FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, Fri
   if (!(limit_stress_ratio > 0.0 && limit_stress_ratio <= 1.0)) {
     throw std::invalid_argument(fmt::format("limit_stress_ratio = {} must be in (0, 1]", limit_stress_ratio));
   }
-  const std::vector<FlowPoint> rows = noncohesive_rows(points);
+  noncohesive_rows(points);  // the same minimum of rows as the jamflow procedure
   const JammingLimitRows limits = select_jamming_limit_rows(points, limit_stress_ratio);
+  const std::vector<FlowPoint>& rows = limits.branch;
   const JammingLimitFit frictionless = fit_jamming_limit(limits.frictionless, "frictionless");
   const JammingLimitFit frictional = fit_jamming_limit(limits.frictional, "frictional");
   if (!(frictional.phi_J.value < frictionless.phi_J.value)) {
@@ -409,6 +437,10 @@ FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, Fri
   }
 
   const std::size_t n_f = form == FrictionForm::stretched ? 2 : 1;
+  if (rows.size() <= 2 + n_f) {
+    throw std::invalid_argument(fmt::format("singh2018: {} flowing F_A = 0 rows on the frictional branch, need > {}",
+                                            rows.size(), 2 + n_f));
+  }
   std::vector<double> start = {frictionless.alpha.value, frictional.alpha.value,
                                std::log(sigma_star_from_viscosity(rows, frictionless, frictional, form))};
   if (n_f == 2) start.push_back(0.0);

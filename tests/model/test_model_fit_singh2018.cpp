@@ -137,6 +137,41 @@ TEST(ModelFitSingh2018, LimitRowRule) {
   EXPECT_EQ(select_jamming_limit_rows(table, 0.05).frictional.size(), 3u);
 }
 
+TEST(ModelFitSingh2018, PlateauIsTheViscosityMinimumAndTheRepulsiveBranchIsLeftOut) {
+  // Below the plateau the repulsion thins the suspension (docs/model.md, "the repulsive branch"):
+  // phi 0.56 falls from 88 to a plateau of 26 as in docs/reproduction/.
+  const std::vector<FlowPoint> table = {
+      row(0.52, 0.1, 16.7),  row(0.52, 0.3, 16.2),  // within 3 stderr of the minimum: plateau, kept
+      row(0.52, 1, 26.8),    row(0.52, 100, 125),
+      row(0.56, 0.01, 88),   row(0.56, 0.03, 45),  row(0.56, 0.1, 32),  // repulsive branch
+      row(0.56, 0.3, 26.3),  row(0.56, 1, 56),     row(0.56, 100, 910),
+      row(0.60, 0.03, 417),  row(0.60, 0.01, NAN, kStateShearJammed),  // one flowing row: no branch
+  };
+  const JammingLimitRows limits = select_jamming_limit_rows(table, 0.3);
+  ASSERT_EQ(limits.frictionless.size(), 2u);
+  EXPECT_DOUBLE_EQ(limits.frictionless[0].stress, 0.3);
+  EXPECT_DOUBLE_EQ(limits.frictionless[1].stress, 0.3);
+  EXPECT_EQ(limits.frictional.size(), 2u);
+  ASSERT_EQ(limits.branch.size(), 7u);  // 4 at phi 0.52, 3 at phi 0.56 (0.3, 1, 100)
+  for (const FlowPoint& p : limits.branch) EXPECT_FALSE(p.phi == 0.56 && p.stress < 0.3) << p.stress;
+}
+
+TEST(ModelFitSingh2018, ConvergesWithARepulsiveBranchAndARowAboveTheLowestStressLimit) {
+  // The reproduction table's shape, in which the fit had stalled: repulsive thinning below each
+  // plateau (lowest-stress rows alone would put phi_J^0 near 0.59) and a single flowing row at
+  // phi 0.60. The known parameters still come back within 3 stderr.
+  const FrictionalModel truth = engine_like_truth();
+  std::vector<FlowPoint> table = noncohesive_table(truth);
+  for (double phi : {0.50, 0.53, 0.55, 0.57, 0.58}) {
+    const double plateau = truth.viscosity(phi, 0.01);
+    for (double stress : {1e-4, 3e-4, 1e-3}) table.push_back(row(phi, stress, plateau * (1.0 + 3e-3 / stress)));
+  }
+  table.push_back(row(0.60, 0.03, 417));
+  const FrictionalFit fr = *fit_table(table, singh2018()).frictional;
+  expect_frictional_within(fr, truth, 3.0);
+  EXPECT_EQ(fr.points, 95u);  // the 15 repulsive rows and the phi 0.60 row are not fitted
+}
+
 TEST(ModelFitSingh2018, LimitLineIsExactOnExactData) {
   const double phi_J = 0.585, alpha = 0.7;
   std::vector<FlowPoint> rows;

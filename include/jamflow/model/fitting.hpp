@@ -92,13 +92,15 @@ FrictionFractionFit fit_friction_fraction(const std::vector<double>& sigma_hat, 
 // phi_J^mu, alpha^0, alpha^mu with f fixed. Needs >= 2 distinct phi and >= 5 rows.
 FrictionalFit fit_frictional(const std::vector<FlowPoint>& points, FrictionForm form);
 
-// The rows of the two jamming limits (singh2018): per volume fraction, the lowest-stress flowing
-// row (frictionless) and the highest-stress flowing row (frictional) unless the curve has a
-// shear-jammed row at a higher stress or that stress is below limit_stress_ratio x the table's
-// largest flowing F_A = 0 stress. `points`: the whole table (only F_A = 0 curves with >= 2 flowing
-// rows count; docs/model.md, section 2, "Frictional procedures").
+// The rows of the two jamming limits (singh2018), per F_A = 0 curve with >= 2 flowing rows:
+// frictionless, the viscosity minimum (the low-stress plateau); frictional, the highest-stress
+// flowing row unless it is the minimum, the curve has a shear-jammed row at a higher stress or its
+// stress is below limit_stress_ratio x the table's largest flowing F_A = 0 stress; branch, the
+// flowing rows the frictional model describes, i.e. all but those below the minimum that lie
+// significantly above it (the repulsive branch). `points`: the whole table (docs/model.md,
+// section 2, "Frictional procedures").
 struct JammingLimitRows {
-  std::vector<FlowPoint> frictionless, frictional;
+  std::vector<FlowPoint> frictionless, frictional, branch;
 };
 JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points, double limit_stress_ratio);
 
@@ -107,8 +109,8 @@ JammingLimitRows select_jamming_limit_rows(const std::vector<FlowPoint>& points,
 JammingLimitFit fit_jamming_limit(const std::vector<FlowPoint>& rows, const std::string& name);
 
 // The frictional part as Singh et al. (2018) obtain it: phi_J^0, alpha^0 and phi_J^mu, alpha^mu
-// from the two limit lines, then alpha^0, alpha^mu and f's sigma*, beta fitted to all flowing
-// F_A = 0 eta_r with phi_J^0, phi_J^mu fixed. The measured frictional_fraction is not used.
+// from the two limit lines, then alpha^0, alpha^mu and f's sigma*, beta fitted to the eta_r^-1/2
+// of the branch rows (JammingLimitRows::branch) with phi_J^0, phi_J^mu fixed. The measured frictional_fraction is not used.
 FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, FrictionForm form,
                                        double limit_stress_ratio);
 
