@@ -33,8 +33,13 @@ import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-STATES = {  # folder -> (N, stress); kn from its summary.json
-    "N500_s1": (500, 1.0), "N500_s50": (500, 50.0), "N2000_s1": (2000, 1.0), "N2000_s50": (2000, 50.0),
+STATES = {  # name -> (committed state folder, N, stress, extra --set); kn from the folder's summary.json
+    "N500_s1": ("N500_s1", 500, 1.0, []), "N500_s50": ("N500_s50", 500, 50.0, []),
+    "N2000_s1": ("N2000_s1", 2000, 1.0, []), "N2000_s50": ("N2000_s50", 2000, 50.0, []),
+    # Issue 14's other steady states, started from a committed state at another stress or F_A: steady
+    # runs only, with a longer transient (the first 0.5 strain relaxes to the new stress).
+    "N500_s10": ("N500_s50", 500, 10.0, ["statistics.transient=0.5"]),
+    "N500_FA0.3_s0.1": ("N500_s1", 500, 0.1, ["attraction.contact_force=0.3", "statistics.transient=0.5"]),
 }
 QUANTITIES = ["eta_r", "N1", "N2", "frictional_fraction", "contact_share", "hydrodynamic_share"]
 
@@ -50,19 +55,19 @@ def parse_variant(text):
 
 
 def run_one(jamflow, state, sets, strain, out, fixed_kn):
-    n, stress = STATES[state]
-    config = os.path.join(ROOT, "bench", "testdata", "states", state, "final_configuration.dat")
+    source, n, stress, state_sets = STATES[state]
+    config = os.path.join(ROOT, "bench", "testdata", "states", source, "final_configuration.dat")
     cmd = [jamflow, "run", os.path.join(ROOT, "scenes", "validation.toml"), "--out", out, "--quiet",
            "--set", f"particles.configuration={config}", "--set", f"particles.count={n}",
            "--set", f"shear.stress={stress}", "--set", f"shear.strain={strain}",
-           "--set", f"contact.kn={state_kn(state)}", "--set", "output.checkpoint_interval=0"]
+           "--set", f"contact.kn={state_kn(source)}", "--set", "output.checkpoint_interval=0"]
     if fixed_kn:
         cmd += ["--set", "contact.stiffness=fixed", "--set", "output.data_interval=0.005",
                 "--set", "statistics.transient=0"]
     else:
         cmd += ["--set", "output.data_interval=0.01", "--set", "statistics.transient=0.2",
                 "--set", "statistics.blocks=8"]
-    for s in sets:
+    for s in state_sets + sets:  # the variant's own keys last, so they win
         cmd += ["--set", s]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
