@@ -142,8 +142,8 @@ NllsResult fit_alpha_and_f(const std::vector<FlowPoint>& rows, double phi_J0, do
     const bool valid = p[0] > 0.0 && p[1] > 0.0;
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const double sigma_hat = scaled_stress(rows[i].stress, rows[i].F_A);
-      const double model_inv_sqrt =
-          valid ? (model.phi_m(sigma_hat) - rows[i].phi) / std::sqrt(model.alpha_m(sigma_hat)) : 1e100;
+      const double model_inv_sqrt = valid ? (model.phi_m(sigma_hat) - rows[i].phi) / std::sqrt(model.alpha_m(sigma_hat))
+                                          : 1e100;
       const auto [inv_sqrt, sd] = inverse_sqrt_viscosity(rows[i]);
       r[i] = (model_inv_sqrt - inv_sqrt) / (weighted ? sd : 1.0);
     }
@@ -438,8 +438,8 @@ FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, Fri
 
   const std::size_t n_f = form == FrictionForm::stretched ? 2 : 1;
   if (rows.size() <= 2 + n_f) {
-    throw std::invalid_argument(fmt::format("singh2018: {} flowing F_A = 0 rows on the frictional branch, need > {}",
-                                            rows.size(), 2 + n_f));
+    throw std::invalid_argument(
+        fmt::format("singh2018: {} flowing F_A = 0 rows on the frictional branch, need > {}", rows.size(), 2 + n_f));
   }
   std::vector<double> start = {frictionless.alpha.value, frictional.alpha.value,
                                std::log(sigma_star_from_viscosity(rows, frictionless, frictional, form))};

@@ -141,11 +141,18 @@ TEST(ModelFitSingh2018, PlateauIsTheViscosityMinimumAndTheRepulsiveBranchIsLeftO
   // Below the plateau the repulsion thins the suspension (docs/model.md, "the repulsive branch"):
   // phi 0.56 falls from 88 to a plateau of 26 as in docs/reproduction/.
   const std::vector<FlowPoint> table = {
-      row(0.52, 0.1, 16.7),  row(0.52, 0.3, 16.2),  // within 3 stderr of the minimum: plateau, kept
-      row(0.52, 1, 26.8),    row(0.52, 100, 125),
-      row(0.56, 0.01, 88),   row(0.56, 0.03, 45),  row(0.56, 0.1, 32),  // repulsive branch
-      row(0.56, 0.3, 26.3),  row(0.56, 1, 56),     row(0.56, 100, 910),
-      row(0.60, 0.03, 417),  row(0.60, 0.01, NAN, kStateShearJammed),  // one flowing row: no branch
+      row(0.52, 0.1, 16.7),
+      row(0.52, 0.3, 16.2),  // within 3 stderr of the minimum: plateau, kept
+      row(0.52, 1, 26.8),
+      row(0.52, 100, 125),
+      row(0.56, 0.01, 88),
+      row(0.56, 0.03, 45),
+      row(0.56, 0.1, 32),  // repulsive branch
+      row(0.56, 0.3, 26.3),
+      row(0.56, 1, 56),
+      row(0.56, 100, 910),
+      row(0.60, 0.03, 417),
+      row(0.60, 0.01, NAN, kStateShearJammed),  // one flowing row: no branch
   };
   const JammingLimitRows limits = select_jamming_limit_rows(table, 0.3);
   ASSERT_EQ(limits.frictionless.size(), 2u);

@@ -110,7 +110,8 @@ JammingLimitFit fit_jamming_limit(const std::vector<FlowPoint>& rows, const std:
 
 // The frictional part as Singh et al. (2018) obtain it: phi_J^0, alpha^0 and phi_J^mu, alpha^mu
 // from the two limit lines, then alpha^0, alpha^mu and f's sigma*, beta fitted to the eta_r^-1/2
-// of the branch rows (JammingLimitRows::branch) with phi_J^0, phi_J^mu fixed. The measured frictional_fraction is not used.
+// of the branch rows (JammingLimitRows::branch) with phi_J^0, phi_J^mu fixed. The measured frictional_fraction is not
+// used.
 FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, FrictionForm form,
                                        double limit_stress_ratio);
 
