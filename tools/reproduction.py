@@ -72,7 +72,8 @@ import tempfile
 import tomllib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PARTS = ["r1_phi056", "r6_seeds", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000"]  # run order
+PARTS = ["r1_phi056", "r6_seeds", "r2_phi060", "r3_FA03_phi", "r4_FA0_phi", "r5_N2000", "r7_phi058_seeds",
+         "r8_phi058_N2000"]  # run order
 RUNS = os.path.join(ROOT, "runs", "reproduction")
 DOCS = os.path.join(ROOT, "docs", "reproduction")
 EXTRA = ["seed", "strain", "steps", "wall_seconds", "cpu_seconds_per_strain", "end_reason", "version",
