@@ -695,12 +695,13 @@ void check_cross_keys(const Scene& s) {
     fail("neighbour.matrix_margin",
          format_float(s.neighbour.matrix_margin) + " is above neighbour.skin = " + format_float(s.neighbour.skin),
          "(0, 2] and <= neighbour.skin");
-  // The implicit share is the controller's step cap (docs/integrator.md, "Implicit contact
-  // springs"): without Heun's error estimate there is none, and the springs would stay explicit.
-  if (s.integrator.implicit_contacts &&
-      (s.integrator.method != IntegratorMethod::heun || !(s.integrator.error_tol > 0.0)))
-    fail("integrator.implicit_contacts", "true needs integrator.method = \"heun\" and integrator.error_tol > 0",
-         "false, or true with the error-controlled Heun step");
+  // The implicit share is the step's cap (docs/integrator.md, "Implicit contact springs"): Heun's
+  // comes from its error estimate, so without one the springs would stay explicit; Euler's is
+  // a growth cap and needs none.
+  if (s.integrator.implicit_contacts && s.integrator.method == IntegratorMethod::heun &&
+      !(s.integrator.error_tol > 0.0))
+    fail("integrator.implicit_contacts", "true with integrator.method = \"heun\" needs integrator.error_tol > 0",
+         "false, or true with the error-controlled Heun step or with Euler");
   if (s.solver.overlap > 0.0 && s.solver.preconditioner != Preconditioner::icc)
     fail("solver.overlap", format_float(s.solver.overlap) + " needs solver.preconditioner = \"icc\"",
          "0 with \"pbjacobi\", [0, 4] with \"icc\"");

@@ -58,9 +58,9 @@ Integrator::Integrator(Domain& d, VelocitySolver& s, pairs::InteractionModel& m,
     : domain_(d), solver_(s), model_(m), settings_(st) {}
 
 double Integrator::implicit_share(const SimulationState& st) const {
-  // docs/integrator.md, "Implicit contact springs": theta is the controller's cap for this
-  // step, which bounds the step taken (theta >= dt) and is part of the checkpoint; without a
-  // cap (the first step) the step is explicit.
+  // docs/integrator.md, "Implicit contact springs": theta is this step's cap (Heun: the error
+  // controller's; Euler: the growth cap), which bounds the step taken (theta >= dt) and is part
+  // of the checkpoint; without a cap (the first step) the step is explicit.
   if (!settings_.implicit_contacts || !std::isfinite(st.dt_error_cap)) return 0.0;
   return st.dt_error_cap;
 }
@@ -131,6 +131,7 @@ const char* to_string(StepLimit limit) {
     case StepLimit::sliding: return "sliding";
     case StepLimit::advection: return "advection";
     case StepLimit::error: return "error";
+    case StepLimit::growth: return "growth";
     case StepLimit::max_dt: return "max_dt";
     case StepLimit::count: break;
   }
@@ -160,7 +161,8 @@ StepSize Integrator::choose_dt(const SimulationState& st, const Motion& m, const
   if (speed > 0.0)
     bound(settings_.disp_max / speed, global[1] > global[0] ? StepLimit::sliding : StepLimit::displacement);
   if (rate > 0.0) bound(settings_.disp_max / rate, StepLimit::advection);
-  if (settings_.error_tol > 0.0) bound(st.dt_error_cap, StepLimit::error);
+  if (settings_.method == StepMethod::heun && settings_.error_tol > 0.0) bound(st.dt_error_cap, StepLimit::error);
+  if (euler_growth_capped()) bound(st.dt_error_cap, StepLimit::growth);
   if (max_d_strain > 0.0 && m.rate > 0.0 && m.rate * size.dt > max_d_strain) {
     size.dt = max_d_strain / m.rate;
     size.clipped = true;
@@ -184,6 +186,8 @@ StepReport Integrator::step(SimulationState& st, const ShearDrive& drive, double
     const Motion m1 = predicted_velocities(st, taken, theta, drive, rep);  // 8
     taken = correct(st, start, taken, m0, m1, size.dt, rep);               // 9
     control_error(st, m0, m1, size);                                       // 10
+  } else if (euler_growth_capped()) {
+    cap_growth(st, size);
   }
   account_step(st, start, taken, size.dt, rep);
   end_step(st, std::move(taken), rep);  // 11
@@ -332,6 +336,18 @@ void Integrator::control_error(SimulationState& st, const Motion& m0, const Moti
   // of a shortened step as good as any; growth from it is not limited by its length).
   const double factor = error > 0.0 ? 0.9 * std::sqrt(settings_.error_tol / error) : 2.0;
   st.dt_error_cap = std::clamp(dt * factor, 0.2 * dt, 2.0 * size.unclipped);
+}
+
+bool Integrator::euler_growth_capped() const {
+  return settings_.method == StepMethod::euler && settings_.implicit_contacts;
+}
+
+void Integrator::cap_growth(SimulationState& st, const StepSize& size) const {
+  // docs/integrator.md, "Implicit contact springs", Euler: the next step may grow by at most
+  // kEulerGrowth over this one's, so theta = this cap bounds it. Output clipping does not
+  // shrink the cap (the rules' own step, `unclipped`, is the base).
+  constexpr double kEulerGrowth = 1.25;
+  st.dt_error_cap = kEulerGrowth * size.unclipped;
 }
 
 void Integrator::account_step(SimulationState& st, const StepStart& start, const StageMove& taken, double dt,

@@ -423,9 +423,9 @@ INSTANTIATE_TEST_SUITE_P(
                     BadScene{"implicit contacts without the controller",
                              "[integrator]\nimplicit_contacts = true\nerror_tol = 0\n" + kStress,
                              {},
-                             "scene: integrator.implicit_contacts: true needs integrator.method = \"heun\" and "
+                             "scene: integrator.implicit_contacts: true with integrator.method = \"heun\" needs "
                              "integrator.error_tol > 0; "
-                             "allowed: false, or true with the error-controlled Heun step"},
+                             "allowed: false, or true with the error-controlled Heun step or with Euler"},
                     BadScene{"initial dt above max dt",
                              "[integrator]\ninitial_dt = 0.5\nmax_dt = 0.1\n" + kStress,
                              {},

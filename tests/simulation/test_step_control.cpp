@@ -138,3 +138,21 @@ TEST(StepControl, WithImplicitContactsTheNormalStiffnessNoLongerSetsTheStep) {
   EXPECT_GT(explicit_stiff.steps, 2.0 * explicit_soft.steps) << explicit_soft.steps << " -> " << explicit_stiff.steps;
   EXPECT_LT(implicit_stiff.steps, 1.5 * implicit_soft.steps) << implicit_soft.steps << " -> " << implicit_stiff.steps;
 }
+
+TEST(StepControl, ImplicitEulerTakesLongerStepsAtTheAccuracyOfExplicitEuler) {
+  // integrator.method = "euler" with implicit_contacts (docs/integrator.md, "Implicit contact
+  // springs", Euler): theta is the growth cap, 1.25 x the last step. The stiff normal mode no
+  // longer holds the displacement rule at its stability edge: fewer steps, and the trajectory
+  // stays as close to the tight Heun reference as explicit Euler's.
+  // Strain 0.015 rather than 0.005: the cap starts explicit and grows by 1.25 per step.
+  const std::string longer = "shear.strain=0.015";
+  const Result ref = run(kStiffState, {longer, "integrator.disp_max=2.5e-4", "integrator.error_tol=0"}, "euler_ref");
+  const Result explicit_euler = run(kStiffState, {longer, "integrator.method=euler"}, "euler_explicit");
+  const Result implicit_euler =
+      run(kStiffState, {longer, "integrator.method=euler", "integrator.implicit_contacts=true"}, "euler_implicit");
+  const double e_explicit = max_difference(explicit_euler.final, ref.final);
+  const double e_implicit = max_difference(implicit_euler.final, ref.final);
+  EXPECT_LT(e_implicit, 2.0 * e_explicit + 1e-4) << "explicit " << e_explicit << ", implicit " << e_implicit;
+  EXPECT_LT(implicit_euler.steps, 0.8 * explicit_euler.steps)
+      << "explicit " << explicit_euler.steps << ", implicit " << implicit_euler.steps;
+}

@@ -23,9 +23,9 @@ struct SimulationState {
   pairs::ContactBook contacts;
   double time = 0.0;
   long long step = 0;
-  /// Step-size controller: the largest dt the last step's local-error estimate allows
-  /// for the next one (infinite when no estimate limits it). Checkpointed with the state
-  /// so that a restart takes the same steps.
+  /// Step-size cap: the largest dt the last step's local-error estimate allows for the next
+  /// one (Heun), or its bounded growth (Euler with implicit springs); infinite when nothing
+  /// limits it. Checkpointed with the state so that a restart takes the same steps.
   double dt_error_cap = std::numeric_limits<double>::infinity();
 };
 
@@ -60,7 +60,7 @@ struct Observables {
 
 /// Which rule of the step rule set dt (docs/integrator.md, "The step rule"): reported per
 /// step so that a run's timings.json says where its steps went.
-enum class StepLimit { displacement, sliding, advection, error, max_dt, count };
+enum class StepLimit { displacement, sliding, advection, error, growth, max_dt, count };
 const char* to_string(StepLimit limit);
 
 /// Wall seconds per phase of a step (timings.json's "seconds", docs/output-formats.md), added
@@ -194,6 +194,9 @@ class Integrator {
                     const Motion& m1, double dt, StepReport& rep);
   /// 10. Error estimate: the cap of the next step's dt (off when error_tol is 0).
   void control_error(SimulationState& state, const Motion& m0, const Motion& m1, const StepSize& size) const;
+  /// Euler with implicit springs: the next step's cap is a bounded growth of this one's.
+  bool euler_growth_capped() const;
+  void cap_growth(SimulationState& state, const StepSize& size) const;
   /// Time, step count, displacement trackers and the overlap check of the step taken.
   void account_step(SimulationState& state, const StepStart& start, const StageMove& taken, double dt, StepReport& rep);
   /// 11. Rebuild (or repartition) if due, else restructure if due; keep the final pair states.
