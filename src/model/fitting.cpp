@@ -425,7 +425,7 @@ FrictionalFit fit_frictional_singh2018(const std::vector<FlowPoint>& points, Fri
   if (!(limit_stress_ratio > 0.0 && limit_stress_ratio <= 1.0)) {
     throw std::invalid_argument(fmt::format("limit_stress_ratio = {} must be in (0, 1]", limit_stress_ratio));
   }
-  noncohesive_rows(points);  // the same minimum of rows as the jamflow procedure
+  noncohesive_rows(points);  // for its check only: throws unless >= 5 flowing F_A = 0 rows at >= 2 phi, as jamflow
   const JammingLimitRows limits = select_jamming_limit_rows(points, limit_stress_ratio);
   const std::vector<FlowPoint>& rows = limits.branch;
   const JammingLimitFit frictionless = fit_jamming_limit(limits.frictionless, "frictionless");
